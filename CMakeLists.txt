@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.20)
+project(odem VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Where the kernels run:
+#   none         multicore CPU, plain OpenMP `parallel for`
+#   host-device  clang-16 offload to x86_64 (an emulated device with its own memory: proves the
+#                data flow of the offload path without a GPU)
+#   nvptx        NVIDIA GPU: clang-16 for sm_90 (ODEM_CUDA_ARCH), or GCC 12 with -foffload=nvptx-none
+set(ODEM_OFFLOAD "none" CACHE STRING "Kernel execution: none | host-device | nvptx")
+set_property(CACHE ODEM_OFFLOAD PROPERTY STRINGS none host-device nvptx)
+set(ODEM_CUDA_ARCH "sm_90" CACHE STRING "GPU architecture for ODEM_OFFLOAD=nvptx (clang)")
+option(ODEM_NATIVE "Tune the CPU build for this machine (-march=native)" ON)
+option(ODEM_TESTS "Build the tests" ON)
+
+find_package(OpenMP REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+set(ODEM_OFFLOAD_FLAGS "")
+if(ODEM_OFFLOAD STREQUAL "none")
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # With gcc-12-offload-nvptx installed, g++ would try to build target regions for nvptx.
+    list(APPEND ODEM_OFFLOAD_FLAGS -foffload=disable)
+  endif()
+  if(ODEM_NATIVE)
+    list(APPEND ODEM_OFFLOAD_FLAGS -march=native)
+  endif()
+elseif(ODEM_OFFLOAD STREQUAL "host-device")
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ODEM_OFFLOAD=host-device needs clang (clang++-16), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  list(APPEND ODEM_OFFLOAD_FLAGS -fopenmp-targets=x86_64-pc-linux-gnu)
+elseif(ODEM_OFFLOAD STREQUAL "nvptx")
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    list(APPEND ODEM_OFFLOAD_FLAGS -fopenmp-targets=nvptx64-nvidia-cuda
+         --offload-arch=${ODEM_CUDA_ARCH} -Wno-unknown-cuda-version)
+  elseif(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    list(APPEND ODEM_OFFLOAD_FLAGS -foffload=nvptx-none -foffload-options=nvptx-none=-misa=sm_80
+         -fno-stack-protector)
+  else()
+    message(FATAL_ERROR "ODEM_OFFLOAD=nvptx needs clang++-16 or g++-12")
+  endif()
+else()
+  message(FATAL_ERROR "ODEM_OFFLOAD must be none, host-device or nvptx (got '${ODEM_OFFLOAD}')")
+endif()
+
+add_library(odem_options INTERFACE)
+target_compile_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_OFFLOAD_FLAGS}
+                       $<$<CONFIG:Release>:-O3> -Wall -Wextra)
+target_link_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_OFFLOAD_FLAGS})
+target_link_libraries(odem_options INTERFACE OpenMP::OpenMP_CXX)
+target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_NAME="${ODEM_OFFLOAD}")
+if(NOT ODEM_OFFLOAD STREQUAL "none")
+  target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_DEVICE=1)
+endif()
+
+# The engine and host layer as objects (device code in static archives is fragile with clang's
+# offload linker; objects link into each executable directly).
+file(GLOB ODEM_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/*.cpp)
+list(REMOVE_ITEM ODEM_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/host/main.cpp)
+add_library(odem_core OBJECT ${ODEM_HOST_SOURCES})
+target_include_directories(odem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(odem_core PUBLIC odem_options Eigen3::Eigen tomlplusplus::tomlplusplus
+                      nlohmann_json::nlohmann_json ${HDF5_LIBRARIES})
+target_compile_definitions(odem_core PUBLIC ${HDF5_DEFINITIONS})
+
+add_executable(odem host/main.cpp)
+target_link_libraries(odem PRIVATE odem_core)
+
+if(ODEM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

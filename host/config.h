@@ -1,0 +1,82 @@
+// The complete description of a run, as read from a case file (host/case_file.cpp) or built in
+// code (tests). SI units throughout. Nothing here touches the device.
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "../kernels/contact_params.h"
+#include "../kernels/vec3.h"
+#include "../kernels/walls.h"
+
+namespace odem {
+
+struct Material {
+  std::string name;
+  double youngs_modulus = 0.0;  // Pa
+  double poisson_ratio = 0.0;
+  double density = 0.0;         // kg/m^3
+};
+
+struct MaterialPair {
+  int a = 0, b = 0;             // material indices (order irrelevant)
+  double restitution = 1.0;     // (0, 1]
+  double friction = 0.0;        // Coulomb mu >= 0
+  double rolling_friction = 0.0;
+};
+
+struct WallSpec {
+  std::string name;             // for messages ("wall 2 (cylinder)")
+  Wall wall{};                  // geometry and material index
+};
+
+// All particles, in global-id order (gid = index).
+struct ParticleSpec {
+  std::vector<Vec3> position, velocity, angular_velocity;
+  std::vector<double> radius;
+  std::vector<int32_t> material;
+  std::vector<int32_t> flags;
+  std::size_t size() const { return radius.size(); }
+  void add(int32_t mat, double r, Vec3 x, Vec3 v = {0, 0, 0}, Vec3 w = {0, 0, 0},
+           int32_t flag = 0) {
+    material.push_back(mat);
+    radius.push_back(r);
+    position.push_back(x);
+    velocity.push_back(v);
+    angular_velocity.push_back(w);
+    flags.push_back(flag);
+  }
+};
+
+struct OutputSpec {
+  std::string dir = "out";
+  double snapshot_every = 0.0;  // s of simulated time; 0 = only the final snapshot
+  std::vector<int64_t> track;   // global ids written to timeseries.csv
+  long track_every = 100;       // steps
+  double progress_every = 1.0;  // s of wall time between progress lines on a TTY
+};
+
+struct SimulationConfig {
+  std::string case_file;        // for summary.json and messages
+  std::string case_name;
+  double dt = 0.0;              // s
+  double end_time = 0.0;        // s; ignored when steps > 0
+  long steps = 0;               // number of steps; 0 = end_time / dt
+  Vec3 gravity{0.0, 0.0, -9.81};
+  Vec3 domain_min{0, 0, 0}, domain_max{0, 0, 0};
+  RollingModel rolling = RollingModel::none;
+  double skin = 0.0;            // m; 0 = 0.1 * largest diameter
+  bool strict = false;          // dt warnings become errors
+
+  std::vector<Material> materials;
+  std::vector<MaterialPair> pairs;
+  std::vector<WallSpec> walls;
+  ParticleSpec particles;
+  OutputSpec output;
+
+  long total_steps() const;
+  int material_index(const std::string& name) const;  // -1 if unknown
+};
+
+}  // namespace odem

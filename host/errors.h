@@ -1,0 +1,23 @@
+// Error kinds that reach the command line, each with its exit code (cases/README.md lists them).
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace odem {
+
+// Bad input: case file syntax, unknown key, value out of range, missing file. Exit code 2.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A guard stopped the run (NaN, particle left the domain, unstable time step). Exit code 3.
+struct RunError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Output could not be written (disk full, permissions, HDF5 failure). Exit code 4.
+struct OutputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace odem

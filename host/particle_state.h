@@ -1,0 +1,31 @@
+// A host copy of the particle state, always in global-id order (sorting on the device permutes
+// storage; everything the host writes or analyses is in id order).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "../kernels/vec3.h"
+
+namespace odem {
+
+struct ParticleState {
+  std::vector<int64_t> id;
+  std::vector<Vec3> position, velocity, angular_velocity, force, torque;
+  std::vector<double> radius;
+  std::vector<int32_t> material;
+  std::vector<int32_t> flags;
+  std::size_t size() const { return id.size(); }
+  void resize(std::size_t n) {
+    id.resize(n);
+    position.resize(n);
+    velocity.resize(n);
+    angular_velocity.resize(n);
+    force.resize(n);
+    torque.resize(n);
+    radius.resize(n);
+    material.resize(n);
+    flags.resize(n);
+  }
+};
+
+}  // namespace odem

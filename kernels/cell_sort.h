@@ -1,0 +1,133 @@
+// Uniform cell grid and counting sort of particles by cell (count -> prefix sum -> scatter, as
+// Cabana's LinkedCellList). The cell edge is at least the largest diameter plus the skin, so all
+// neighbours of a particle lie in its own and the 26 adjacent cells, whatever the size spread.
+// Within a cell particles are ordered by global id, so the order (and every sum built on it) is
+// deterministic whatever the thread count or device.
+#pragma once
+#include <cstdint>
+
+#include "device_array.h"
+#include "particles.h"
+#include "scan.h"
+
+ODEM_DEVICE_BEGIN
+namespace odem {
+
+struct CellGrid {
+  double lo_x, lo_y, lo_z;
+  double inv_cell;  // 1 / cell edge
+  int nx, ny, nz;
+};
+
+inline int clamp_cell(double u, int n) {
+  int c = static_cast<int>(u);
+  return u < 0.0 ? 0 : (c >= n ? n - 1 : c);
+}
+
+inline int cell_of(const CellGrid& g, double x, double y, double z) {
+  const int cx = clamp_cell((x - g.lo_x) * g.inv_cell, g.nx);
+  const int cy = clamp_cell((y - g.lo_y) * g.inv_cell, g.ny);
+  const int cz = clamp_cell((z - g.lo_z) * g.inv_cell, g.nz);
+  return (cz * g.ny + cy) * g.nx + cx;
+}
+
+}  // namespace odem
+ODEM_DEVICE_END
+
+namespace odem {
+
+class CellSort {
+ public:
+  // Sorts particles into cells. Afterwards order()[k] is the old storage index of the particle
+  // that goes to position k, and cell_start()[c] .. cell_start()[c+1] the range of cell c.
+  void sort(const CellGrid& grid, const ParticleView& p) {
+    const int ncells = grid.nx * grid.ny * grid.nz;
+    const int n = p.n;
+    cell_.resize(n);
+    count_.resize(ncells);
+    start_.resize(ncells + 1);
+    order_.resize(n);
+    int32_t* cell = cell_.data();
+    int32_t* count = count_.data();
+    int32_t* start = start_.data();
+    int32_t* order = order_.data();
+
+    ODEM_FOR(count)
+    for (int c = 0; c < ncells; ++c) count[c] = 0;
+    ODEM_FOR(p, grid, cell, count)
+    for (int i = 0; i < n; ++i) {
+      const int c = cell_of(grid, p.x[i], p.y[i], p.z[i]);
+      cell[i] = c;
+      ODEM_ATOMIC_UPDATE
+      count[c] += 1;
+    }
+    scan_(count, start, ncells);
+    ODEM_FOR(count)
+    for (int c = 0; c < ncells; ++c) count[c] = 0;
+    ODEM_FOR(cell, count, start, order)
+    for (int i = 0; i < n; ++i) {
+      const int c = cell[i];
+      int slot;
+      ODEM_ATOMIC_CAPTURE
+      slot = count[c]++;
+      order[start[c] + slot] = i;
+    }
+    // Deterministic order inside each cell: insertion sort by global id (cells hold few grains).
+    const int64_t* gid = p.gid;
+    ODEM_FOR(start, order, gid)
+    for (int c = 0; c < ncells; ++c) {
+      for (int a = start[c] + 1; a < start[c + 1]; ++a) {
+        const int32_t v = order[a];
+        int b = a - 1;
+        while (b >= start[c] && gid[order[b]] > gid[v]) {
+          order[b + 1] = order[b];
+          --b;
+        }
+        order[b + 1] = v;
+      }
+    }
+  }
+
+  const int32_t* order() const { return order_.data(); }
+  const int32_t* cell_start() const { return start_.data(); }
+
+ private:
+  DeviceArray<int32_t> cell_, count_, start_, order_;
+  ExclusiveScan scan_;
+};
+
+// dst[k] = src[order[k]] on the device.
+template <class T>
+inline void gather_by_order(T* dst, const T* src, const int32_t* order, int n) {
+  ODEM_FOR(dst, src, order)
+  for (int k = 0; k < n; ++k) dst[k] = src[order[k]];
+}
+
+// Applies a permutation to every array of the particle state (and any per-particle arrays the
+// caller adds, such as wall-contact history), through one scratch buffer per element type.
+class Permuter {
+ public:
+  void apply(DeviceArray<double>& a, const int32_t* order, int n) { apply_typed(a, scratch_d_, order, n); }
+  void apply(DeviceArray<int32_t>& a, const int32_t* order, int n) { apply_typed(a, scratch_i_, order, n); }
+  void apply(DeviceArray<int64_t>& a, const int32_t* order, int n) { apply_typed(a, scratch_l_, order, n); }
+  void apply(ParticleArrays& p, const int32_t* order) {
+    const int n = p.size();
+    for (int k = 0; k < kDoubleFields; ++k) apply(p.field(k), order, n);
+    apply(p.material(), order, n);
+    apply(p.flags(), order, n);
+    apply(p.gid(), order, n);
+  }
+
+ private:
+  template <class T>
+  static void apply_typed(DeviceArray<T>& a, DeviceArray<T>& scratch, const int32_t* order, int n) {
+    scratch.resize(a.size());
+    gather_by_order(scratch.data(), a.data(), order, n);
+    a.swap(scratch);
+  }
+  DeviceArray<double> scratch_d_;
+  DeviceArray<int32_t> scratch_i_;
+  DeviceArray<int64_t> scratch_l_;
+};
+
+}  // namespace odem

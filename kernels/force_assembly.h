@@ -1,0 +1,87 @@
+// Completes the force and torque on each particle after the pair kernel: adds the partner shares
+// of its pairs (reverse list, fixed order), the wall contacts and gravity, then applies the
+// second half-kick of velocity Verlet (kernels/integrator.h).
+#pragma once
+#include <cstdint>
+
+#include "contact_params.h"
+#include "hertz_mindlin.h"
+#include "integrator.h"
+#include "neighbor_list.h"
+#include "pair_forces.h"
+#include "particles.h"
+#include "rolling_resistance.h"
+#include "walls.h"
+
+namespace odem {
+
+// Per (wall, particle) contact history, index w * n + i.
+struct WallHistoryView {
+  double *shear_x, *shear_y, *shear_z;
+  double *roll_x, *roll_y, *roll_z;
+  uint8_t* touching;
+};
+
+template <RollingModel Rolling, bool HasWalls>
+void assemble_forces_and_kick(const ParticleView p, const NeighborView nl,
+                              const PartnerShareView share, const Wall* walls, int n_walls,
+                              const WallHistoryView wh, const PairParams* params, int n_materials,
+                              Vec3 gravity, double dt) {
+  const int n = p.n;
+  ODEM_FOR(p, nl, share, walls, wh, params, gravity)
+  for (int i = 0; i < n; ++i) {
+    Vec3 f = load3(p.fx, p.fy, p.fz, i);
+    Vec3 t = load3(p.tx, p.ty, p.tz, i);
+    for (int k = nl.rev_start[i]; k < nl.rev_start[i + 1]; ++k) {
+      const int s = nl.rev_slot[k];
+      if (!share.touching[s]) continue;
+      f += Vec3{share.fx[s], share.fy[s], share.fz[s]};
+      t += Vec3{share.tx[s], share.ty[s], share.tz[s]};
+    }
+    const double inv_m = p.inv_mass[i];
+    if constexpr (HasWalls) {
+      const Vec3 xi = load3(p.x, p.y, p.z, i);
+      const Vec3 vi = load3(p.vx, p.vy, p.vz, i);
+      const Vec3 wi = load3(p.wx, p.wy, p.wz, i);
+      const double ri = p.radius[i];
+      const int row = p.material[i] * n_materials;
+      for (int w = 0; w < n_walls; ++w) {
+        const int hk = w * n + i;
+        double dist;
+        Vec3 nrm;
+        const bool near = wall_distance(walls[w], xi, dist, nrm);
+        if (!near || dist >= ri) {
+          if (wh.touching[hk]) {
+            wh.touching[hk] = 0;
+            wh.shear_x[hk] = wh.shear_y[hk] = wh.shear_z[hk] = 0.0;
+            wh.roll_x[hk] = wh.roll_y[hk] = wh.roll_z[hk] = 0.0;
+          }
+          continue;
+        }
+        const double overlap = ri - dist;
+        const double ci = ri - 0.5 * overlap;
+        const Vec3 v_rel = vi - ci * cross(wi, nrm);
+        const PairParams& pp = params[row + walls[w].material];
+        Vec3 shear{wh.shear_x[hk], wh.shear_y[hk], wh.shear_z[hk]};
+        const HertzMindlinResult c =
+            hertz_mindlin_force(nrm, overlap, v_rel, ri, 1.0 / inv_m, pp, dt, shear);
+        wh.shear_x[hk] = shear.x; wh.shear_y[hk] = shear.y; wh.shear_z[hk] = shear.z;
+        Vec3 roll{wh.roll_x[hk], wh.roll_y[hk], wh.roll_z[hk]};
+        const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi, ri, c.fn, c.k_t,
+                                                            pp.rolling_friction, dt, roll);
+        if constexpr (Rolling == RollingModel::epsd2) {
+          wh.roll_x[hk] = roll.x; wh.roll_y[hk] = roll.y; wh.roll_z[hk] = roll.z;
+        }
+        wh.touching[hk] = 1;
+        f += c.fn * nrm + c.ft;
+        t += m_r - ci * cross(nrm, c.ft);
+      }
+    }
+    if (inv_m > 0.0) f += (1.0 / inv_m) * gravity;
+    store3(p.fx, p.fy, p.fz, i, f);
+    store3(p.tx, p.ty, p.tz, i, t);
+    half_kick(p, i, f, t, dt);
+  }
+}
+
+}  // namespace odem

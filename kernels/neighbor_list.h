@@ -1,0 +1,211 @@
+// Verlet neighbour list with skin, half (each pair once) and in CSR layout.
+//
+// A pair (i, j) is listed once, under the particle of lower global id ("owner"), when the centre
+// distance is below r_i + r_j + skin. The list is valid until some particle has moved more than
+// skin/2 since the build. Ownership by global id does not change when storage is re-sorted, so the
+// contact history of a pair (tangential and rolling springs, defined for the owner's side) is
+// carried over unchanged to the new list.
+//
+// The reverse list gives, for every particle, the slots where it is the partner: the force kernel
+// writes the partner's share of each pair into its slot and a second pass sums those shares per
+// particle in a fixed order. No atomics, and the result does not depend on thread count or device.
+#pragma once
+#include <cstdint>
+
+#include "cell_sort.h"
+#include "device_array.h"
+#include "particles.h"
+#include "scan.h"
+
+namespace odem {
+
+struct NeighborView {
+  int32_t* start;      // n + 1: slots of owner i are start[i] .. start[i+1]
+  int32_t* partner;    // storage index of the partner j of each slot
+  int32_t* rev_start;  // n + 1: reverse slots of particle j are rev_start[j] .. rev_start[j+1]
+  int32_t* rev_slot;   // slot index (into partner) of each reverse entry, ascending
+};
+
+// History of a pair contact, one entry per slot. All zero while the pair does not touch.
+struct PairHistoryView {
+  double *shear_x, *shear_y, *shear_z;  // tangential spring xi (m), owner's side
+  double *roll_x, *roll_y, *roll_z;     // rolling spring torque M_r (N m) on the owner (EPSD2)
+};
+
+class PairHistory {
+ public:
+  static constexpr int kFields = 6;
+  void resize(std::size_t n) { for (auto& a : f_) a.resize(n); }
+  PairHistoryView view() {
+    return {f_[0].data(), f_[1].data(), f_[2].data(), f_[3].data(), f_[4].data(), f_[5].data()};
+  }
+  DeviceArray<double>& field(int k) { return f_[k]; }
+  void swap(PairHistory& o) { for (int k = 0; k < kFields; ++k) f_[k].swap(o.f_[k]); }
+  std::size_t bytes() const {
+    std::size_t b = 0;
+    for (auto& a : f_) b += a.bytes();
+    return b;
+  }
+
+ private:
+  DeviceArray<double> f_[kFields];
+};
+
+class NeighborList {
+ public:
+  // Builds the list for particles already sorted by cell (cell c holds storage indices
+  // cell_start[c] .. cell_start[c+1]). `order` maps new storage index -> index at the previous
+  // build, and is used to carry the contact history over. Returns the number of pairs.
+  long build(const CellGrid& grid, const int32_t* cell_start, const ParticleView& p, double skin,
+             const int32_t* order, bool carry_history) {
+    const int n = p.n;
+    count_.resize(n);
+    new_start_.resize(n + 1);
+    int32_t* count = count_.data();
+    int32_t* start = new_start_.data();
+
+    ODEM_FOR(p, grid, cell_start, count)
+    for (int i = 0; i < n; ++i) {
+      int c = 0;
+      for_each_candidate(grid, cell_start, p, skin, i, [&](int) { ++c; });
+      count[i] = c;
+    }
+    scan_(count, start, n);
+    const int32_t pairs = read_from_device(start + n);
+    new_partner_.resize(pairs);
+    int32_t* partner = new_partner_.data();
+    ODEM_FOR(p, grid, cell_start, start, partner)
+    for (int i = 0; i < n; ++i) {
+      int s = start[i];
+      for_each_candidate(grid, cell_start, p, skin, i, [&](int j) { partner[s++] = j; });
+    }
+
+    new_history_.resize(pairs);
+    PairHistoryView nh = new_history_.view();
+    if (carry_history && pairs_ > 0) {
+      PairHistoryView oh = history_.view();
+      const int32_t* old_start = start_.data();
+      const int32_t* old_partner = partner_.data();
+      ODEM_FOR(start, partner, old_start, old_partner, order, nh, oh)
+      for (int i = 0; i < n; ++i) {
+        const int oi = order[i];
+        for (int s = start[i]; s < start[i + 1]; ++s) {
+          const int oj = order[partner[s]];
+          int found = -1;
+          for (int k = old_start[oi]; k < old_start[oi + 1]; ++k)
+            if (old_partner[k] == oj) { found = k; break; }
+          if (found >= 0) {
+            nh.shear_x[s] = oh.shear_x[found]; nh.shear_y[s] = oh.shear_y[found];
+            nh.shear_z[s] = oh.shear_z[found]; nh.roll_x[s] = oh.roll_x[found];
+            nh.roll_y[s] = oh.roll_y[found]; nh.roll_z[s] = oh.roll_z[found];
+          } else {
+            nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
+            nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
+          }
+        }
+      }
+    } else {
+      ODEM_FOR(nh)
+      for (int s = 0; s < pairs; ++s) {
+        nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
+        nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
+      }
+    }
+    start_.swap(new_start_);
+    partner_.swap(new_partner_);
+    history_.swap(new_history_);
+    pairs_ = pairs;
+    build_reverse(n);
+    return pairs;
+  }
+
+  NeighborView view() {
+    return {start_.data(), partner_.data(), rev_start_.data(), rev_slot_.data()};
+  }
+  PairHistory& history() { return history_; }
+  long pairs() const { return pairs_; }
+  std::size_t bytes() const {
+    return start_.bytes() + partner_.bytes() + rev_start_.bytes() + rev_slot_.bytes() +
+           history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes() +
+           new_history_.bytes();
+  }
+
+ private:
+  template <class F>
+  static void for_each_candidate(const CellGrid& g, const int32_t* cell_start,
+                                 const ParticleView& p, double skin, int i, F&& f) {
+    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+    const int64_t gi = p.gid[i];
+    const int cx = clamp_cell((xi - g.lo_x) * g.inv_cell, g.nx);
+    const int cy = clamp_cell((yi - g.lo_y) * g.inv_cell, g.ny);
+    const int cz = clamp_cell((zi - g.lo_z) * g.inv_cell, g.nz);
+    for (int z = cz - 1; z <= cz + 1; ++z) {
+      if (z < 0 || z >= g.nz) continue;
+      for (int y = cy - 1; y <= cy + 1; ++y) {
+        if (y < 0 || y >= g.ny) continue;
+        const int row = (z * g.ny + y) * g.nx;
+        const int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < g.nx ? cx + 1 : g.nx - 1;
+        // Cells x0..x1 of one row are contiguous in storage.
+        for (int j = cell_start[row + x0]; j < cell_start[row + x1 + 1]; ++j) {
+          if (p.gid[j] <= gi) continue;
+          const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
+          const double cut = ri + p.radius[j] + skin;
+          if (dx * dx + dy * dy + dz * dz < cut * cut) f(j);
+        }
+      }
+    }
+  }
+
+  void build_reverse(int n) {
+    rev_count_.resize(n);
+    rev_start_.resize(n + 1);
+    rev_slot_.resize(pairs_);
+    int32_t* rc = rev_count_.data();
+    int32_t* rs = rev_start_.data();
+    int32_t* slot = rev_slot_.data();
+    const int32_t* start = start_.data();
+    const int32_t* partner = partner_.data();
+    const long pairs = pairs_;
+    ODEM_FOR(rc)
+    for (int j = 0; j < n; ++j) rc[j] = 0;
+    ODEM_FOR(partner, rc)
+    for (long s = 0; s < pairs; ++s) {
+      ODEM_ATOMIC_UPDATE
+      rc[partner[s]] += 1;
+    }
+    scan_(rc, rs, n);
+    ODEM_FOR(rc)
+    for (int j = 0; j < n; ++j) rc[j] = 0;
+    ODEM_FOR(start, partner, rc, rs, slot)
+    for (int i = 0; i < n; ++i) {
+      for (int s = start[i]; s < start[i + 1]; ++s) {
+        const int j = partner[s];
+        int k;
+        ODEM_ATOMIC_CAPTURE
+        k = rc[j]++;
+        slot[rs[j] + k] = s;
+      }
+    }
+    // Ascending slot order per particle, so force sums have a fixed order.
+    ODEM_FOR(rs, slot)
+    for (int j = 0; j < n; ++j) {
+      for (int a = rs[j] + 1; a < rs[j + 1]; ++a) {
+        const int32_t v = slot[a];
+        int b = a - 1;
+        while (b >= rs[j] && slot[b] > v) {
+          slot[b + 1] = slot[b];
+          --b;
+        }
+        slot[b + 1] = v;
+      }
+    }
+  }
+
+  DeviceArray<int32_t> start_, partner_, rev_start_, rev_slot_, rev_count_;
+  DeviceArray<int32_t> count_, new_start_, new_partner_;
+  PairHistory history_, new_history_;
+  ExclusiveScan scan_;
+  long pairs_ = 0;
+};
+
+}  // namespace odem

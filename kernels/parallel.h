@@ -1,0 +1,38 @@
+// Loop macros: the one place that decides how a kernel loop runs.
+//
+//   ODEM_OFFLOAD_DEVICE   defined for the offload builds (host-device, nvptx): loops become
+//                         `target teams distribute parallel for`, data are device pointers.
+//   otherwise             loops are `parallel for` on the host cores.
+//
+// Every macro takes the list of views / device pointers the loop reads. They are passed
+// `firstprivate`: copied bitwise, never looked up in the mapping table (they already hold device
+// addresses from omp_target_alloc) and never copied back. Scalars are firstprivate by default.
+// GCC's nvptx back end needs `simd` on the inner level, or the warp lanes idle.
+#pragma once
+
+#define ODEM_PRAGMA(...) _Pragma(#__VA_ARGS__)
+
+#if defined(ODEM_OFFLOAD_DEVICE)
+#  if defined(__GNUC__) && !defined(__clang__)
+#    define ODEM_LOOP_DIRECTIVE target teams distribute parallel for simd
+#  else
+#    define ODEM_LOOP_DIRECTIVE target teams distribute parallel for
+#  endif
+#  define ODEM_FOR(...) ODEM_PRAGMA(omp ODEM_LOOP_DIRECTIVE firstprivate(__VA_ARGS__))
+#  define ODEM_FOR_REDUCE(reduction_clause, ...) \
+     ODEM_PRAGMA(omp ODEM_LOOP_DIRECTIVE reduction(reduction_clause) firstprivate(__VA_ARGS__))
+// One device thread (small serial steps such as the scan of block sums).
+#  define ODEM_SERIAL(...) ODEM_PRAGMA(omp target firstprivate(__VA_ARGS__))
+#else
+#  define ODEM_FOR(...) ODEM_PRAGMA(omp parallel for schedule(static))
+#  define ODEM_FOR_REDUCE(reduction_clause, ...) \
+     ODEM_PRAGMA(omp parallel for schedule(static) reduction(reduction_clause))
+#  define ODEM_SERIAL(...)
+#endif
+
+#define ODEM_ATOMIC_CAPTURE ODEM_PRAGMA(omp atomic capture)
+#define ODEM_ATOMIC_UPDATE ODEM_PRAGMA(omp atomic update)
+
+// Functions called inside kernels.
+#define ODEM_DEVICE_BEGIN ODEM_PRAGMA(omp declare target)
+#define ODEM_DEVICE_END ODEM_PRAGMA(omp end declare target)
