@@ -1,6 +1,7 @@
 // Completes the force and torque on each particle after the pair kernel: adds the partner shares
 // of its pairs (reverse list, fixed order), the wall contacts and gravity, then applies the
-// second half-kick of velocity Verlet (kernels/integrator.h).
+// second half-kick of velocity Verlet (kernels/integrator.h). dt advances the wall-contact
+// history; dt_kick is the kick's step (0 when only the forces are wanted, as at start-up).
 #pragma once
 #include <cstdint>
 
@@ -26,7 +27,7 @@ template <RollingModel Rolling, bool HasWalls>
 void assemble_forces_and_kick(const ParticleView p, const NeighborView nl,
                               const PartnerShareView share, const Wall* walls, int n_walls,
                               const WallHistoryView wh, const PairParams* params, int n_materials,
-                              Vec3 gravity, double dt) {
+                              Vec3 gravity, double dt, double dt_kick) {
   const int n = p.n;
   ODEM_FOR(p, nl, share, walls, wh, params, gravity)
   for (int i = 0; i < n; ++i) {
@@ -80,7 +81,7 @@ void assemble_forces_and_kick(const ParticleView p, const NeighborView nl,
     if (inv_m > 0.0) f += (1.0 / inv_m) * gravity;
     store3(p.fx, p.fy, p.fz, i, f);
     store3(p.tx, p.ty, p.tz, i, t);
-    half_kick(p, i, f, t, dt);
+    half_kick(p, i, f, t, dt_kick);
   }
 }
 

@@ -4,7 +4,7 @@
 //                         `target teams distribute parallel for`, data are device pointers.
 //   otherwise             loops are `parallel for` on the host cores.
 //
-// Every macro takes the list of views / device pointers the loop reads. They are passed
+// ODEM_FOR and ODEM_FOR_REDUCE (one reduction variable) take the list of views / device pointers the loop reads. They are passed
 // `firstprivate`: copied bitwise, never looked up in the mapping table (they already hold device
 // addresses from omp_target_alloc) and never copied back. Scalars are firstprivate by default.
 // GCC's nvptx back end needs `simd` on the inner level, or the warp lanes idle.
@@ -21,12 +21,15 @@
 #  define ODEM_FOR(...) ODEM_PRAGMA(omp ODEM_LOOP_DIRECTIVE firstprivate(__VA_ARGS__))
 #  define ODEM_FOR_REDUCE(reduction_clause, ...) \
      ODEM_PRAGMA(omp ODEM_LOOP_DIRECTIVE reduction(reduction_clause) firstprivate(__VA_ARGS__))
+// Any clauses, written out (several reductions, say); firstprivate is valid on both paths.
+#  define ODEM_FOR_CLAUSES(...) ODEM_PRAGMA(omp ODEM_LOOP_DIRECTIVE __VA_ARGS__)
 // One device thread (small serial steps such as the scan of block sums).
 #  define ODEM_SERIAL(...) ODEM_PRAGMA(omp target firstprivate(__VA_ARGS__))
 #else
 #  define ODEM_FOR(...) ODEM_PRAGMA(omp parallel for schedule(static))
 #  define ODEM_FOR_REDUCE(reduction_clause, ...) \
      ODEM_PRAGMA(omp parallel for schedule(static) reduction(reduction_clause))
+#  define ODEM_FOR_CLAUSES(...) ODEM_PRAGMA(omp parallel for schedule(static) __VA_ARGS__)
 #  define ODEM_SERIAL(...)
 #endif
 

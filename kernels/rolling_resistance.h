@@ -19,13 +19,13 @@ template <RollingModel Model>
 inline Vec3 rolling_resistance_torque(Vec3 n, Vec3 omega_rel, double r_eff, double fn,
                                       double k_t, double mu_r, double dt, Vec3& spring) {
   if constexpr (Model == RollingModel::none) {
-    (void)n; (void)omega_rel; (void)r_eff; (void)fn; (void)k_t; (void)mu_r; (void)dt; (void)spring;
+    (void)n, (void)omega_rel, (void)r_eff, (void)fn, (void)k_t, (void)mu_r, (void)dt, (void)spring;
     return Vec3{0.0, 0.0, 0.0};
   } else {
     const Vec3 omega_r = omega_rel - dot(omega_rel, n) * n;
     const double m_max = mu_r * r_eff * std::fabs(fn);
     if constexpr (Model == RollingModel::cdt) {
-      (void)k_t; (void)dt; (void)spring;
+      (void)k_t, (void)dt, (void)spring;
       const double w = norm(omega_r);
       if (w == 0.0) return Vec3{0.0, 0.0, 0.0};
       return (-m_max / w) * omega_r;

@@ -1,0 +1,27 @@
+// Atomic file replacement: write a temporary file beside the target, fsync it, rename it over the
+// target, fsync the directory. A reader sees either the old file or the complete new one, never a
+// partial write, even if the run is killed or the machine loses power in between.
+#pragma once
+#include <string>
+
+namespace odem {
+
+// Creates `dir` and its missing parents (mkdir -p). Throws OutputError.
+void ensure_directory(const std::string& dir);
+
+// Replaces `path` with `content` atomically. On failure the temporary file is removed, `path` is
+// left as it was, and OutputError names the path and the system's reason.
+void write_file_atomically(const std::string& path, const std::string& content);
+
+// For writers that produce the file themselves (HDF5): write to temporary_path_for(path), then
+// commit_temporary. The temporary name is `path + ".tmp.<pid>"`, in the target's directory (a
+// rename is atomic only within one file system).
+std::string temporary_path_for(const std::string& path);
+
+// fsyncs `tmp` and renames it to `path`. On failure removes `tmp` and throws OutputError.
+void commit_temporary(const std::string& tmp, const std::string& path);
+
+// Removes a temporary file after a failed write; never throws.
+void discard_temporary(const std::string& tmp) noexcept;
+
+}  // namespace odem

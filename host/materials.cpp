@@ -1,0 +1,41 @@
+#include "materials.h"
+
+#include <cmath>
+
+namespace odem {
+
+double sphere_mass(double radius, double density) {
+  return 4.0 / 3.0 * M_PI * radius * radius * radius * density;
+}
+
+double damping_ratio_from_restitution(double e) {
+  const double l = std::log(e);
+  return l / std::sqrt(l * l + M_PI * M_PI);
+}
+
+double effective_youngs_modulus(const Material& a, const Material& b) {
+  return 1.0 / ((1.0 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus +
+                (1.0 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus);
+}
+
+double effective_shear_modulus(const Material& a, const Material& b) {
+  return 1.0 / (2.0 * (2.0 - a.poisson_ratio) * (1.0 + a.poisson_ratio) / a.youngs_modulus +
+                2.0 * (2.0 - b.poisson_ratio) * (1.0 + b.poisson_ratio) / b.youngs_modulus);
+}
+
+std::vector<PairParams> build_pair_table(const SimulationConfig& config) {
+  const std::size_t n = config.materials.size();
+  std::vector<PairParams> table(n * n, PairParams{0, 0, 0, 0, 0});
+  for (const MaterialPair& pr : config.pairs) {
+    const Material& a = config.materials[pr.a];
+    const Material& b = config.materials[pr.b];
+    const PairParams p{effective_youngs_modulus(a, b), effective_shear_modulus(a, b),
+                       damping_ratio_from_restitution(pr.restitution), pr.friction,
+                       pr.rolling_friction};
+    table[pr.a * n + pr.b] = p;
+    table[pr.b * n + pr.a] = p;
+  }
+  return table;
+}
+
+}  // namespace odem

@@ -1,0 +1,23 @@
+// Material-pair parameters for the contact kernels (kernels/contact_params.h).
+#pragma once
+#include <vector>
+
+#include "config.h"
+
+namespace odem {
+
+// Mass of a solid sphere, 4/3 pi r^3 rho.
+double sphere_mass(double radius, double density);
+
+// beta = ln e / sqrt(ln^2 e + pi^2) (LIGGGHTS, Tsuji et al. 1992); 0 for e = 1.
+double damping_ratio_from_restitution(double restitution);
+
+// Effective moduli of two materials (Johnson 1985; Di Renzo & Di Maio 2004):
+//   1/E* = (1-v1^2)/E1 + (1-v2^2)/E2,  1/G* = 2(2-v1)(1+v1)/E1 + 2(2-v2)(1+v2)/E2
+double effective_youngs_modulus(const Material& a, const Material& b);
+double effective_shear_modulus(const Material& a, const Material& b);
+
+// n_materials^2 table, entry a * n + b; pairs absent from the case are left zero.
+std::vector<PairParams> build_pair_table(const SimulationConfig& config);
+
+}  // namespace odem

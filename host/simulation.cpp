@@ -1,0 +1,362 @@
+// Simulation: the step loop and the device-resident state (see simulation.h).
+#include "simulation.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "../kernels/cell_sort.h"
+#include "../kernels/force_assembly.h"
+#include "../kernels/integrator.h"
+#include "../kernels/neighbor_list.h"
+#include "../kernels/pair_forces.h"
+#include "../kernels/reductions.h"
+#include "errors.h"
+#include "materials.h"
+
+namespace odem {
+
+namespace {
+
+constexpr int kMaxCells = 1 << 28;
+
+// Partner shares of the pair forces, one entry per neighbour slot (kernels/pair_forces.h).
+class PartnerShares {
+ public:
+  void resize(long slots) {
+    for (auto& a : f_) a.resize(slots);
+    touching_.resize(slots);
+    // After a rebuild every slot counts as possibly touching: the pair kernel then clears the
+    // slots not in contact (and their history, which is already zero) on its first pass.
+    uint8_t* t = touching_.data();
+    ODEM_FOR(t)
+    for (long s = 0; s < slots; ++s) t[s] = 1;
+  }
+  PartnerShareView view() {
+    return {f_[0].data(), f_[1].data(), f_[2].data(), f_[3].data(),
+            f_[4].data(), f_[5].data(), touching_.data()};
+  }
+  const uint8_t* touching() const { return touching_.data(); }
+  std::size_t bytes() const {
+    std::size_t b = touching_.bytes();
+    for (auto& a : f_) b += a.bytes();
+    return b;
+  }
+
+ private:
+  DeviceArray<double> f_[6];
+  DeviceArray<uint8_t> touching_;
+};
+
+// Contact history of every (wall, particle) pair, index w * n + i; permuted with the particles.
+class WallHistory {
+ public:
+  void resize(int n_walls, int n) {
+    n_walls_ = n_walls;
+    n_ = n;
+    for (auto& a : f_) a.resize(static_cast<std::size_t>(n_walls) * n);
+    touching_.resize(static_cast<std::size_t>(n_walls) * n);
+    double* fields[6];
+    for (int k = 0; k < 6; ++k) fields[k] = f_[k].data();
+    double *f0 = fields[0], *f1 = fields[1], *f2 = fields[2], *f3 = fields[3], *f4 = fields[4],
+           *f5 = fields[5];
+    uint8_t* t = touching_.data();
+    const long total = static_cast<long>(n_walls) * n;
+    ODEM_FOR(f0, f1, f2, f3, f4, f5, t)
+    for (long k = 0; k < total; ++k) {
+      f0[k] = f1[k] = f2[k] = f3[k] = f4[k] = f5[k] = 0.0;
+      t[k] = 0;
+    }
+  }
+  WallHistoryView view() {
+    return {f_[0].data(), f_[1].data(), f_[2].data(), f_[3].data(),
+            f_[4].data(), f_[5].data(), touching_.data()};
+  }
+  void permute(const int32_t* order) {
+    for (auto& a : f_) permute_segments(a, scratch_d_, order);
+    permute_segments(touching_, scratch_t_, order);
+  }
+  const uint8_t* touching() const { return touching_.data(); }
+  std::size_t bytes() const {
+    std::size_t b = touching_.bytes() + scratch_d_.bytes() + scratch_t_.bytes();
+    for (auto& a : f_) b += a.bytes();
+    return b;
+  }
+
+ private:
+  template <class T>
+  void permute_segments(DeviceArray<T>& a, DeviceArray<T>& scratch, const int32_t* order) {
+    scratch.resize(a.size());
+    for (int w = 0; w < n_walls_; ++w)
+      gather_by_order(scratch.data() + static_cast<std::size_t>(w) * n_,
+                      a.data() + static_cast<std::size_t>(w) * n_, order, n_);
+    a.swap(scratch);
+  }
+  int n_walls_ = 0, n_ = 0;
+  DeviceArray<double> f_[6];
+  DeviceArray<uint8_t> touching_;
+  DeviceArray<double> scratch_d_;
+  DeviceArray<uint8_t> scratch_t_;
+};
+
+double largest_radius(const ParticleSpec& p) {
+  double r = 0.0;
+  for (double x : p.radius) r = std::max(r, x);
+  return r;
+}
+
+}  // namespace
+
+struct Simulation::Impl {
+  SimulationConfig cfg;
+  long step = 0;
+  double skin = 0.0;
+  int n_materials = 0;
+  bool rebuild_requested = false;
+  RunCounters counters;
+
+  ParticleArrays particles;
+  DeviceArray<PairParams> params;
+  DeviceArray<Wall> walls;
+  WallHistory wall_history;
+  CellGrid grid{};
+  CellSort sorter;
+  Permuter permuter;
+  NeighborList neighbors;
+  PartnerShares shares;
+
+  explicit Impl(const SimulationConfig& c) : cfg(c) {
+    const int n = static_cast<int>(cfg.particles.size());
+    if (n == 0) throw InputError("the case has no particles");
+    n_materials = static_cast<int>(cfg.materials.size());
+    const double r_max = largest_radius(cfg.particles);
+    skin = cfg.skin > 0.0 ? cfg.skin : 0.2 * r_max;
+    setup_grid(r_max);
+    upload_particles();
+    const std::vector<PairParams> table = build_pair_table(cfg);
+    params.resize(table.size());
+    params.upload(table.data(), table.size());
+    std::vector<Wall> w;
+    for (const auto& spec : cfg.walls) w.push_back(spec.wall);
+    walls.resize(w.size());
+    walls.upload(w.data(), w.size());
+    wall_history.resize(static_cast<int>(w.size()), n);
+    rebuild(/*carry_history=*/false);
+    compute_forces(/*dt=*/0.0, /*kick=*/false);  // F(t0) for the first half-kick; no history
+  }
+
+  void setup_grid(double r_max) {
+    const double cell = 2.0 * r_max + skin;
+    const Vec3 lo = cfg.domain_min, hi = cfg.domain_max;
+    auto cells_along = [&](double a, double b) {
+      return std::max(1, static_cast<int>(std::ceil((b - a) / cell)));
+    };
+    grid.lo_x = lo.x; grid.lo_y = lo.y; grid.lo_z = lo.z;
+    grid.inv_cell = 1.0 / cell;
+    const double nx = cells_along(lo.x, hi.x), ny = cells_along(lo.y, hi.y),
+                 nz = cells_along(lo.z, hi.z);
+    if (nx * ny * nz > kMaxCells) {
+      std::ostringstream m;
+      m << "domain: " << nx << " x " << ny << " x " << nz << " neighbour cells of " << cell
+        << " m exceed the limit of " << kMaxCells << "; shrink [domain] to the region grains reach";
+      throw InputError(m.str());
+    }
+    grid.nx = static_cast<int>(nx); grid.ny = static_cast<int>(ny); grid.nz = static_cast<int>(nz);
+  }
+
+  void upload_particles() {
+    const ParticleSpec& s = cfg.particles;
+    const int n = static_cast<int>(s.size());
+    particles.resize(n);
+    std::vector<double> buf(n);
+    auto put = [&](int field, auto&& value_of) {
+      for (int i = 0; i < n; ++i) buf[i] = value_of(i);
+      particles.field(field).upload(buf.data(), n);
+    };
+    put(kPosX, [&](int i) { return s.position[i].x; });
+    put(kPosY, [&](int i) { return s.position[i].y; });
+    put(kPosZ, [&](int i) { return s.position[i].z; });
+    put(kRefX, [&](int i) { return s.position[i].x; });
+    put(kRefY, [&](int i) { return s.position[i].y; });
+    put(kRefZ, [&](int i) { return s.position[i].z; });
+    put(kVelX, [&](int i) { return s.velocity[i].x; });
+    put(kVelY, [&](int i) { return s.velocity[i].y; });
+    put(kVelZ, [&](int i) { return s.velocity[i].z; });
+    put(kOmegaX, [&](int i) { return s.angular_velocity[i].x; });
+    put(kOmegaY, [&](int i) { return s.angular_velocity[i].y; });
+    put(kOmegaZ, [&](int i) { return s.angular_velocity[i].z; });
+    for (int f : {kForceX, kForceY, kForceZ, kTorqueX, kTorqueY, kTorqueZ})
+      put(f, [](int) { return 0.0; });
+    put(kRadius, [&](int i) { return s.radius[i]; });
+    put(kInvMass, [&](int i) {
+      return 1.0 / sphere_mass(s.radius[i], cfg.materials[s.material[i]].density);
+    });
+    put(kInvInertia, [&](int i) {
+      const double m = sphere_mass(s.radius[i], cfg.materials[s.material[i]].density);
+      return 1.0 / (0.4 * m * s.radius[i] * s.radius[i]);
+    });
+    particles.material().upload(s.material.data(), n);
+    particles.flags().upload(s.flags.data(), n);
+    std::vector<int64_t> gid(n);
+    std::iota(gid.begin(), gid.end(), 0);
+    particles.gid().upload(gid.data(), n);
+  }
+
+  // Stops the run with the first offending particle: non-finite state or outside the domain.
+  void check_particles() {
+    const ParticleView p = particles.view();
+    const Vec3 lo = cfg.domain_min, hi = cfg.domain_max;
+    const GuardResult g = find_bad_particle(p, lo, hi);
+    if (g.count == 0) return;
+    const ParticleState s = download();
+    const int64_t id = g.first_gid;
+    const Vec3 x = s.position[id], v = s.velocity[id];
+    std::ostringstream m;
+    m.precision(6);
+    m << "step " << step << " (t = " << step * cfg.dt << " s): " << g.count
+      << " particle(s) with a non-finite state or outside the domain; first: particle " << id
+      << " at (" << x.x << ", " << x.y << ", " << x.z << ") m, velocity (" << v.x << ", " << v.y
+      << ", " << v.z << ") m/s; domain (" << lo.x << ", " << lo.y << ", " << lo.z << ") .. ("
+      << hi.x << ", " << hi.y << ", " << hi.z << ")";
+    if (!std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z))
+      m << ". A non-finite state usually means dt is too large for the stiffest contact";
+    throw RunError(m.str());
+  }
+
+  void rebuild(bool carry_history) {
+    const double t0 = omp_get_wtime();
+    check_particles();
+    sorter.sort(grid, particles.view());
+    const int32_t* order = sorter.order();
+    permuter.apply(particles, order);
+    wall_history.permute(order);
+    const long pairs = neighbors.build(grid, sorter.cell_start(), particles.view(), skin, order,
+                                       carry_history);
+    shares.resize(pairs);
+    reset_reference_positions(particles.view());
+    rebuild_requested = false;
+    counters.rebuilds += 1;
+    counters.pairs = pairs;
+    counters.build_seconds += omp_get_wtime() - t0;
+  }
+
+  template <RollingModel R>
+  void compute_forces_for(double dt, bool kick) {
+    const double t0 = omp_get_wtime();
+    const ParticleView p = particles.view();
+    compute_pair_forces<R>(p, neighbors.view(), neighbors.history().view(), shares.view(),
+                           params.data(), n_materials, dt);
+    const double t1 = omp_get_wtime();
+    const int n_walls = static_cast<int>(walls.size());
+    const double dt_kick = kick ? cfg.dt : 0.0;
+    if (n_walls > 0)
+      assemble_forces_and_kick<R, true>(p, neighbors.view(), shares.view(), walls.data(), n_walls,
+                                        wall_history.view(), params.data(), n_materials,
+                                        cfg.gravity, dt, dt_kick);
+    else
+      assemble_forces_and_kick<R, false>(p, neighbors.view(), shares.view(), walls.data(), 0,
+                                         wall_history.view(), params.data(), n_materials,
+                                         cfg.gravity, dt, dt_kick);
+    counters.force_seconds += t1 - t0;
+    counters.assemble_seconds += omp_get_wtime() - t1;
+  }
+
+  void compute_forces(double dt, bool kick) {
+    switch (cfg.rolling) {
+      case RollingModel::none: compute_forces_for<RollingModel::none>(dt, kick); break;
+      case RollingModel::cdt: compute_forces_for<RollingModel::cdt>(dt, kick); break;
+      case RollingModel::epsd2: compute_forces_for<RollingModel::epsd2>(dt, kick); break;
+    }
+  }
+
+  void advance(long steps) {
+    const double half_skin2 = 0.25 * skin * skin;
+    for (long k = 0; k < steps; ++k) {
+      const double t0 = omp_get_wtime();
+      const double max_disp2 = kick_and_drift(particles.view(), cfg.dt);
+      counters.integrate_seconds += omp_get_wtime() - t0;
+      if (max_disp2 > half_skin2 || rebuild_requested) rebuild(/*carry_history=*/true);
+      compute_forces(cfg.dt, /*kick=*/true);
+      ++step;
+    }
+  }
+
+  ParticleState download() const {
+    auto& p = const_cast<ParticleArrays&>(particles);
+    const int n = p.size();
+    std::vector<int64_t> gid(n);
+    p.gid().download(gid.data(), n);
+    std::vector<int> storage(n);
+    std::iota(storage.begin(), storage.end(), 0);
+    std::sort(storage.begin(), storage.end(), [&](int a, int b) { return gid[a] < gid[b]; });
+    ParticleState s;
+    s.resize(n);
+    std::vector<double> buf(n);
+    auto take = [&](int field, auto&& assign) {
+      p.field(field).download(buf.data(), n);
+      for (int k = 0; k < n; ++k) assign(k, buf[storage[k]]);
+    };
+    for (int k = 0; k < n; ++k) s.id[k] = gid[storage[k]];
+    take(kPosX, [&](int k, double v) { s.position[k].x = v; });
+    take(kPosY, [&](int k, double v) { s.position[k].y = v; });
+    take(kPosZ, [&](int k, double v) { s.position[k].z = v; });
+    take(kVelX, [&](int k, double v) { s.velocity[k].x = v; });
+    take(kVelY, [&](int k, double v) { s.velocity[k].y = v; });
+    take(kVelZ, [&](int k, double v) { s.velocity[k].z = v; });
+    take(kOmegaX, [&](int k, double v) { s.angular_velocity[k].x = v; });
+    take(kOmegaY, [&](int k, double v) { s.angular_velocity[k].y = v; });
+    take(kOmegaZ, [&](int k, double v) { s.angular_velocity[k].z = v; });
+    take(kForceX, [&](int k, double v) { s.force[k].x = v; });
+    take(kForceY, [&](int k, double v) { s.force[k].y = v; });
+    take(kForceZ, [&](int k, double v) { s.force[k].z = v; });
+    take(kTorqueX, [&](int k, double v) { s.torque[k].x = v; });
+    take(kTorqueY, [&](int k, double v) { s.torque[k].y = v; });
+    take(kTorqueZ, [&](int k, double v) { s.torque[k].z = v; });
+    take(kRadius, [&](int k, double v) { s.radius[k] = v; });
+    std::vector<int32_t> ibuf(n);
+    p.material().download(ibuf.data(), n);
+    for (int k = 0; k < n; ++k) s.material[k] = ibuf[storage[k]];
+    p.flags().download(ibuf.data(), n);
+    for (int k = 0; k < n; ++k) s.flags[k] = ibuf[storage[k]];
+    return s;
+  }
+};
+
+Simulation::Simulation(const SimulationConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+Simulation::~Simulation() = default;
+void Simulation::advance(long steps) { impl_->advance(steps); }
+long Simulation::step() const { return impl_->step; }
+double Simulation::time() const { return impl_->step * impl_->cfg.dt; }
+const SimulationConfig& Simulation::config() const { return impl_->cfg; }
+ParticleState Simulation::download() const { return impl_->download(); }
+const RunCounters& Simulation::counters() const { return impl_->counters; }
+void Simulation::request_rebuild() { impl_->rebuild_requested = true; }
+
+EnergyReport Simulation::kinetic_energy() const {
+  const KineticEnergy e = odem::kinetic_energy(impl_->particles.view());
+  return {e.translational, e.rotational};
+}
+
+double Simulation::gravitational_energy() const {
+  return odem::gravitational_energy(impl_->particles.view(), impl_->cfg.gravity);
+}
+
+long Simulation::contact_count() const {
+  return count_nonzero(impl_->shares.touching(), impl_->neighbors.pairs());
+}
+
+long Simulation::wall_contact_count() const {
+  return count_nonzero(impl_->wall_history.touching(),
+                       static_cast<long>(impl_->walls.size()) * impl_->particles.size());
+}
+
+std::size_t Simulation::device_bytes() const {
+  const Impl& s = *impl_;
+  return s.particles.bytes() + s.params.bytes() + s.walls.bytes() + s.wall_history.bytes() +
+         s.neighbors.bytes() + s.shares.bytes();
+}
+
+}  // namespace odem
