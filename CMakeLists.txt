@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(odem VERSION 0.1.0 LANGUAGES CXX)
+project(odem VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -25,6 +25,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
+# The CPU and emulated-device builds keep IEEE evaluation order (no FMA contraction), so their
+# results agree to round-off (tests/compare_builds.sh); the GPU build may contract.
 set(ODEM_OFFLOAD_FLAGS "")
 if(ODEM_OFFLOAD STREQUAL "none")
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -34,11 +36,12 @@ if(ODEM_OFFLOAD STREQUAL "none")
   if(ODEM_NATIVE)
     list(APPEND ODEM_OFFLOAD_FLAGS -march=native)
   endif()
+  list(APPEND ODEM_OFFLOAD_FLAGS -ffp-contract=off)
 elseif(ODEM_OFFLOAD STREQUAL "host-device")
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "ODEM_OFFLOAD=host-device needs clang (clang++-16), not ${CMAKE_CXX_COMPILER_ID}")
   endif()
-  list(APPEND ODEM_OFFLOAD_FLAGS -fopenmp-targets=x86_64-pc-linux-gnu)
+  list(APPEND ODEM_OFFLOAD_FLAGS -fopenmp-targets=x86_64-pc-linux-gnu -ffp-contract=off)
 elseif(ODEM_OFFLOAD STREQUAL "nvptx")
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     list(APPEND ODEM_OFFLOAD_FLAGS -fopenmp-targets=nvptx64-nvidia-cuda
@@ -58,7 +61,8 @@ target_compile_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_OFFLOAD
                        $<$<CONFIG:Release>:-O3> -Wall -Wextra)
 target_link_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_OFFLOAD_FLAGS})
 target_link_libraries(odem_options INTERFACE OpenMP::OpenMP_CXX)
-target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_NAME="${ODEM_OFFLOAD}")
+target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_NAME="${ODEM_OFFLOAD}"
+                           ODEM_VERSION="${PROJECT_VERSION}")
 if(NOT ODEM_OFFLOAD STREQUAL "none")
   target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_DEVICE=1)
 endif()

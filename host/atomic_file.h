@@ -13,9 +13,10 @@ void ensure_directory(const std::string& dir);
 // left as it was, and OutputError names the path and the system's reason.
 void write_file_atomically(const std::string& path, const std::string& content);
 
-// For writers that produce the file themselves (HDF5): write to temporary_path_for(path), then
-// commit_temporary. The temporary name is `path + ".tmp.<pid>"`, in the target's directory (a
-// rename is atomic only within one file system).
+// For writers that must create the file themselves (a library that takes a file name): write to
+// temporary_path_for(path), then commit_temporary, or discard_temporary after a failure. The
+// temporary name is `path + ".tmp.<pid>"`, in the target's directory (a rename is atomic only
+// within one file system).
 std::string temporary_path_for(const std::string& path);
 
 // fsyncs `tmp` and renames it to `path`. On failure removes `tmp` and throws OutputError.

@@ -14,6 +14,7 @@
 #include "../kernels/neighbor_list.h"
 #include "../kernels/pair_forces.h"
 #include "../kernels/reductions.h"
+#include "../kernels/tracked_particles.h"
 #include "errors.h"
 #include "materials.h"
 
@@ -127,6 +128,9 @@ struct Simulation::Impl {
   Permuter permuter;
   NeighborList neighbors;
   PartnerShares shares;
+  DeviceArray<int32_t> index_of_gid;
+  DeviceArray<int64_t> tracked_ids;
+  DeviceArray<double> tracked_values;
 
   explicit Impl(const SimulationConfig& c) : cfg(c) {
     const int n = static_cast<int>(cfg.particles.size());
@@ -236,6 +240,8 @@ struct Simulation::Impl {
     const long pairs = neighbors.build(grid, sorter.cell_start(), particles.view(), skin, order,
                                        carry_history);
     shares.resize(pairs);
+    index_of_gid.resize(particles.size());
+    index_particles_by_gid(particles.view(), index_of_gid.data());
     reset_reference_positions(particles.view());
     rebuild_requested = false;
     counters.rebuilds += 1;
@@ -324,6 +330,35 @@ struct Simulation::Impl {
     return s;
   }
 };
+
+ParticleState Simulation::download(const std::vector<int64_t>& ids) const {
+  Impl& s = *impl_;
+  const int count = static_cast<int>(ids.size());
+  ParticleState out;
+  out.resize(count);
+  if (count == 0) return out;
+  for (int64_t id : ids)
+    if (id < 0 || id >= s.particles.size())
+      throw InputError("particle id " + std::to_string(id) + " does not exist");
+  s.tracked_ids.resize(count);
+  s.tracked_ids.upload(ids.data(), count);
+  s.tracked_values.resize(static_cast<std::size_t>(count) * kTrackedValues);
+  gather_tracked(s.particles.view(), s.index_of_gid.data(), s.tracked_ids.data(), count,
+                 s.tracked_values.data());
+  std::vector<double> v(static_cast<std::size_t>(count) * kTrackedValues);
+  s.tracked_values.download(v.data(), v.size());
+  for (int k = 0; k < count; ++k) {
+    const double* o = v.data() + static_cast<std::size_t>(k) * kTrackedValues;
+    out.id[k] = ids[k];
+    out.position[k] = {o[0], o[1], o[2]};
+    out.velocity[k] = {o[3], o[4], o[5]};
+    out.angular_velocity[k] = {o[6], o[7], o[8]};
+    out.force[k] = {o[9], o[10], o[11]};
+    out.torque[k] = {o[12], o[13], o[14]};
+    out.radius[k] = o[15];
+  }
+  return out;
+}
 
 Simulation::Simulation(const SimulationConfig& config) : impl_(std::make_unique<Impl>(config)) {}
 Simulation::~Simulation() = default;

@@ -9,6 +9,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "config.h"
 #include "particle_state.h"
@@ -43,6 +44,8 @@ class Simulation {
   const SimulationConfig& config() const;
 
   ParticleState download() const;
+  // Only the named particles (global ids), in the order given: a small device gather.
+  ParticleState download(const std::vector<int64_t>& ids) const;
   EnergyReport kinetic_energy() const;    // device reduction, two scalars back
   double gravitational_energy() const;    // sum m g.(x) relative to origin, -m g . x (J)
   long contact_count() const;             // touching particle pairs now

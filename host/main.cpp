@@ -1,0 +1,119 @@
+// The odem command line:
+//   odem run CASE.toml [--out DIR] [--set key.path=value]... [--strict] [--device host|N] [--quiet]
+//   odem info
+// Exit codes: 0 ok, 1 internal error, 2 bad input, 3 a run guard stopped the run, 4 output failed.
+#include <omp.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "../kernels/device_array.h"
+#include "case_file.h"
+#include "errors.h"
+#include "run_driver.h"
+
+namespace {
+
+const char* kUsage =
+    "usage: odem run CASE.toml [--out DIR] [--set key.path=value]... [--strict]\n"
+    "                          [--device host|N] [--quiet]\n"
+    "       odem info\n"
+    "       odem --help | --version\n";
+
+void select_device(const std::string& choice) {
+  if (choice == "host") {
+    odem::select_execution_device(omp_get_initial_device());
+    return;
+  }
+  char* end = nullptr;
+  const long d = std::strtol(choice.c_str(), &end, 10);
+  if (choice.empty() || *end != '\0' || d < 0)
+    throw odem::InputError("--device '" + choice + "': expected 'host' or a device number");
+#if defined(ODEM_OFFLOAD_DEVICE)
+  if (d >= omp_get_num_devices())
+    throw odem::InputError("--device " + choice + ": this machine has " +
+                           std::to_string(omp_get_num_devices()) +
+                           " offload device(s); use --device host for the CPU path");
+  odem::select_execution_device(static_cast<int>(d));
+#else
+  throw odem::InputError("--device " + choice + ": this is the CPU build (ODEM_OFFLOAD=none)");
+#endif
+}
+
+// An offload build must not fall back to the CPU silently: check that a region really runs on
+// the device it was asked for.
+void verify_execution_device() {
+#if defined(ODEM_OFFLOAD_DEVICE)
+  if (odem::execution_device_is_host()) return;
+  int on_host = 1;
+#pragma omp target map(from : on_host) device(odem::execution_device())
+  on_host = omp_is_initial_device();
+  if (on_host)
+    throw odem::RunError("offload device " + std::to_string(odem::execution_device()) +
+                         " is listed but target regions ran on the host");
+#endif
+}
+
+int run_command(int argc, char** argv) {
+  if (argc < 3) throw odem::InputError(std::string("'odem run' needs a case file\n") + kUsage);
+  std::string case_path = argv[2], out_dir, device;
+  std::vector<std::string> overrides;
+  bool strict = false;
+  odem::RunOptions options;
+  for (int k = 3; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto value = [&](const char* flag) {
+      if (k + 1 >= argc) throw odem::InputError(std::string(flag) + " needs a value");
+      return std::string(argv[++k]);
+    };
+    if (a == "--out") out_dir = value("--out");
+    else if (a == "--set") overrides.push_back(value("--set"));
+    else if (a == "--device") device = value("--device");
+    else if (a == "--strict") strict = true;
+    else if (a == "--quiet") options.quiet = true;
+    else throw odem::InputError("unknown option '" + a + "'\n" + kUsage);
+  }
+  if (!device.empty()) select_device(device);
+  verify_execution_device();
+  odem::SimulationConfig config = odem::load_case_file(case_path, overrides);
+  if (!out_dir.empty()) config.output.dir = out_dir;
+  if (strict) config.strict = true;
+  odem::run_case(config, options);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+      std::fputs(kUsage, argc < 2 ? stderr : stdout);
+      return argc < 2 ? 2 : 0;
+    }
+    const std::string cmd = argv[1];
+    if (cmd == "--version") {
+      std::printf("odem %s\n", ODEM_VERSION);
+      return 0;
+    }
+    if (cmd == "info") {
+      std::fputs(odem::build_info().c_str(), stdout);
+      return 0;
+    }
+    if (cmd == "run") return run_command(argc, argv);
+    throw odem::InputError("unknown command '" + cmd + "'\n" + kUsage);
+  } catch (const odem::InputError& e) {
+    std::fprintf(stderr, "odem: error: %s\n", e.what());
+    return 2;
+  } catch (const odem::RunError& e) {
+    std::fprintf(stderr, "odem: run stopped: %s\n", e.what());
+    return 3;
+  } catch (const odem::OutputError& e) {
+    std::fprintf(stderr, "odem: output error: %s\n", e.what());
+    return 4;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "odem: internal error: %s\n", e.what());
+    return 1;
+  }
+}

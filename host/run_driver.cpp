@@ -1,0 +1,170 @@
+#include "run_driver.h"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "../kernels/device_array.h"
+#include "atomic_file.h"
+#include "errors.h"
+#include "run_output.h"
+#include "simulation.h"
+#include "timestep_check.h"
+
+namespace odem {
+
+namespace {
+
+std::string device_description() {
+  std::ostringstream s;
+#if defined(ODEM_OFFLOAD_DEVICE)
+  if (execution_device_is_host())
+    s << "host (initial device; offload build running its CPU path)";
+  else
+    s << "device " << execution_device() << " of " << omp_get_num_devices();
+#else
+  s << "host (" << omp_get_max_threads() << " OpenMP threads)";
+#endif
+  return s.str();
+}
+
+// Steps between events given a period in simulated seconds (0 = never).
+long period_in_steps(double period, double dt) {
+  if (period <= 0.0) return 0;
+  return std::max(1L, std::lround(period / dt));
+}
+
+class ProgressLine {
+ public:
+  ProgressLine(bool enabled, double every_seconds, long total_steps, std::size_t particles)
+      : enabled_(enabled && isatty(STDERR_FILENO)), every_(every_seconds), total_(total_steps),
+        particles_(particles), start_(omp_get_wtime()), last_(start_) {}
+  void update(long step, double time) {
+    if (!enabled_) return;
+    const double now = omp_get_wtime();
+    if (now - last_ < every_ && step < total_) return;
+    last_ = now;
+    const double elapsed = now - start_;
+    const double rate = elapsed > 0 ? step * static_cast<double>(particles_) / elapsed : 0.0;
+    const double eta = step > 0 ? elapsed * (total_ - step) / step : 0.0;
+    std::fprintf(stderr, "\rstep %ld/%ld  t = %.4e s  %.3e particle-steps/s  ETA %.0f s   ",
+                 step, total_, time, rate, eta);
+    if (step >= total_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  double every_;
+  long total_;
+  std::size_t particles_;
+  double start_, last_;
+};
+
+nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+}  // namespace
+
+std::string build_info() {
+  std::ostringstream s;
+  s << "odem " << ODEM_VERSION << "\n";
+  s << "offload: " << ODEM_OFFLOAD_NAME << "\n";
+#if defined(__clang__)
+  s << "compiler: clang " << __clang_major__ << "." << __clang_minor__ << "\n";
+#elif defined(__GNUC__)
+  s << "compiler: gcc " << __GNUC__ << "." << __GNUC_MINOR__ << "\n";
+#endif
+  s << "OpenMP: " << _OPENMP << ", host threads: " << omp_get_max_threads() << "\n";
+  s << "offload devices seen: " << omp_get_num_devices() << "\n";
+  s << "execution device: " << device_description() << "\n";
+  return s.str();
+}
+
+void run_case(const SimulationConfig& config, const RunOptions& options) {
+  for (const std::string& w : check_time_step(config)) {
+    if (config.strict) throw InputError(w + " (strict mode)");
+    if (!options.quiet) std::fprintf(stderr, "odem: warning: %s\n", w.c_str());
+  }
+  const std::string& dir = config.output.dir;
+  ensure_directory(dir);
+
+  const double setup_start = omp_get_wtime();
+  Simulation sim(config);
+  const double setup_seconds = omp_get_wtime() - setup_start;
+
+  const long total = config.total_steps();
+  const long snapshot_period = period_in_steps(config.output.snapshot_every, config.dt);
+  const long track_period = config.output.track.empty() ? 0 : config.output.track_every;
+  SnapshotSeries snapshots(dir);
+  std::unique_ptr<TimeseriesWriter> timeseries;
+  if (track_period > 0) timeseries = std::make_unique<TimeseriesWriter>(dir);
+
+  auto write_events = [&](long step) {
+    if (timeseries && step % track_period == 0)
+      timeseries->append(step, sim.time(), sim.download(config.output.track));
+    if (snapshot_period > 0 && step % snapshot_period == 0 && step < total)
+      snapshots.write(sim.download(), sim.time(), step);
+  };
+
+  ProgressLine progress(!options.quiet, config.output.progress_every, total,
+                        config.particles.size());
+  double stepping_seconds = 0.0;
+  write_events(0);
+  while (sim.step() < total) {
+    long next = total;
+    if (snapshot_period > 0) next = std::min(next, (sim.step() / snapshot_period + 1) * snapshot_period);
+    if (track_period > 0) next = std::min(next, (sim.step() / track_period + 1) * track_period);
+    const long chunk = std::min(next - sim.step(), 1000L);
+    const double t0 = omp_get_wtime();
+    sim.advance(chunk);
+    stepping_seconds += omp_get_wtime() - t0;
+    write_events(sim.step());
+    progress.update(sim.step(), sim.time());
+  }
+  snapshots.write(sim.download(), sim.time(), sim.step());
+  if (timeseries) timeseries->flush();
+
+  const EnergyReport ke = sim.kinetic_energy();
+  const RunCounters& k = sim.counters();
+  const double n = static_cast<double>(config.particles.size());
+  nlohmann::json summary = {
+      {"case", config.case_name},
+      {"case_file", config.case_file},
+      {"odem_version", ODEM_VERSION},
+      {"offload", ODEM_OFFLOAD_NAME},
+      {"device", device_description()},
+      {"threads", omp_get_max_threads()},
+      {"steps", sim.step()},
+      {"dt", config.dt},
+      {"simulated_time", sim.time()},
+      {"setup_seconds", setup_seconds},
+      {"wall_seconds", stepping_seconds},
+      {"particle_steps_per_second", stepping_seconds > 0 ? n * sim.step() / stepping_seconds : 0.0},
+      {"phase_seconds",
+       {{"neighbour_build", k.build_seconds},
+        {"integration", k.integrate_seconds},
+        {"pair_forces", k.force_seconds},
+        {"walls_gravity_kick", k.assemble_seconds}}},
+      {"kinetic_energy", {{"translational", ke.translational}, {"rotational", ke.rotational},
+                          {"total", ke.total_kinetic()}}},
+      {"counts",
+       {{"particles", config.particles.size()},
+        {"contacts", sim.contact_count()},
+        {"wall_contacts", sim.wall_contact_count()},
+        {"neighbour_pairs", k.pairs},
+        {"neighbour_rebuilds", k.rebuilds}}},
+      {"device_bytes_per_particle", sim.device_bytes() / n},
+      {"gravity", vec_json(config.gravity)},
+      {"snapshots", snapshots.snapshots().size()},
+  };
+  write_summary(dir + "/summary.json", summary);
+  if (!options.quiet)
+    std::fprintf(stderr, "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s\n",
+                 sim.step(), config.particles.size(), stepping_seconds,
+                 summary["particle_steps_per_second"].get<double>(), dir.c_str());
+}
+
+}  // namespace odem

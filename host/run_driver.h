@@ -1,0 +1,20 @@
+// `odem run`: one case from start to end with its outputs (snapshots + XDMF, timeseries.csv,
+// summary.json) and a progress line on a terminal.
+#pragma once
+#include <string>
+
+#include "config.h"
+
+namespace odem {
+
+struct RunOptions {
+  bool quiet = false;  // no progress line, no warnings on stderr
+};
+
+// Runs the case; throws InputError / RunError / OutputError (see errors.h).
+void run_case(const SimulationConfig& config, const RunOptions& options);
+
+// Build options, offload target and devices seen, as printed by `odem info`.
+std::string build_info();
+
+}  // namespace odem

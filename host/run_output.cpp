@@ -1,0 +1,77 @@
+#include "run_output.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cinttypes>
+#include <cstring>
+#include <filesystem>
+#include <utility>
+
+#include "atomic_file.h"
+#include "errors.h"
+
+namespace odem {
+
+namespace {
+
+std::string join(const std::string& dir, const std::string& name) {
+  return (std::filesystem::path(dir) / name).string();
+}
+
+}  // namespace
+
+TimeseriesWriter::TimeseriesWriter(const std::string& dir)
+    : path_(join(dir, "timeseries.csv")), file_(nullptr, std::fclose) {
+  ensure_directory(dir);
+  file_.reset(std::fopen(path_.c_str(), "w"));
+  if (!file_) throw OutputError("cannot open " + path_ + ": " + std::strerror(errno));
+  std::fprintf(file_.get(), "%s\n", kHeader);
+  flush();
+}
+
+void TimeseriesWriter::append(long step, double t, const ParticleState& tracked) {
+  std::FILE* out = file_.get();
+  for (std::size_t i = 0; i < tracked.size(); ++i) {
+    std::fprintf(out, "%ld,%.17g,%" PRId64, step, t, tracked.id[i]);
+    for (const Vec3& v : {tracked.position[i], tracked.velocity[i], tracked.angular_velocity[i],
+                          tracked.force[i], tracked.torque[i]}) {
+      std::fprintf(out, ",%.17g,%.17g,%.17g", v.x, v.y, v.z);
+    }
+    std::fputc('\n', out);
+  }
+  flush();
+}
+
+// Also reports a failure of any earlier write (the stream's error flag stays set).
+void TimeseriesWriter::flush() {
+  if (std::fflush(file_.get()) != 0 || std::ferror(file_.get())) {
+    throw OutputError("cannot write " + path_ + ": " + std::strerror(errno));
+  }
+}
+
+void write_summary(const std::string& path, const nlohmann::json& summary) {
+  write_file_atomically(path, summary.dump(2) + "\n");
+}
+
+SnapshotSeries::SnapshotSeries(std::string dir) : dir_(std::move(dir)) { ensure_directory(dir_); }
+
+std::string SnapshotSeries::file_name(long step) {
+  char name[40];
+  std::snprintf(name, sizeof name, "snapshot_%09ld.h5", step);
+  return name;
+}
+
+const SnapshotInfo& SnapshotSeries::write(const ParticleState& state, double time, long step) {
+  const SnapshotInfo info{file_name(step), time, step, state.size()};
+  write_snapshot(join(dir_, info.file), state, time, step);
+
+  auto same_step = [step](const SnapshotInfo& s) { return s.step == step; };
+  auto existing = std::find_if(snapshots_.begin(), snapshots_.end(), same_step);
+  SnapshotInfo& entry = existing != snapshots_.end() ? *existing : snapshots_.emplace_back();
+  entry = info;
+
+  write_xdmf(join(dir_, "snapshots.xdmf"), snapshots_);
+  return entry;
+}
+
+}  // namespace odem

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs what odem needs to build, test and plot on Debian 12 (as root, or through sudo).
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build pkg-config
+  clang-16 libomp-16-dev clang-tools-16          # host-device and nvptx offload builds
+  libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3-h5py python3-matplotlib python3-numpy  # figures; use /usr/bin/python3
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all packages present"
+  exit 0
+fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+echo "setup: installing ${missing[*]}"
+$sudo apt-get update -q
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
