@@ -49,6 +49,22 @@ struct ParticleSpec {
   }
 };
 
+// The bond model (kernels/bonds.h), one for all bonds of a case; [bond] in the case file.
+struct BondModelSpec {
+  double youngs_modulus = 0.0;   // E_b (Pa)
+  double poisson_ratio = 0.3;    // nu_b; G_b = E_b / (2 (1 + nu_b))
+  double radius_ratio = 0.1;     // r_b = radius_ratio * min(r_i, r_j)
+  double damping = 0.0;          // beta of Guo et al. (2013)
+  double tensile_strength = 0.0; // sigma_c (Pa)
+  double shear_strength = 0.0;   // tau_c (Pa)
+  bool tension_only = true;      // sigma counts tension only (compression is carried by contact)
+};
+
+// A bond between two particles (global ids); its rest length is their distance at start.
+struct BondSpec {
+  int64_t a = 0, b = 0;
+};
+
 struct OutputSpec {
   std::string dir = "out";
   double snapshot_every = 0.0;  // s of simulated time; 0 = only the final snapshot
@@ -73,6 +89,8 @@ struct SimulationConfig {
   std::vector<MaterialPair> pairs;
   std::vector<WallSpec> walls;
   ParticleSpec particles;
+  BondModelSpec bond_model;
+  std::vector<BondSpec> bonds;   // empty: the bond kernel never runs
   OutputSpec output;
 
   long total_steps() const;

@@ -28,4 +28,16 @@ struct ParticleState {
   }
 };
 
+// Bonds between particles (global ids), in the order of the case's bond list.
+struct BondState {
+  std::vector<int64_t> a, b;
+  std::vector<int64_t> broken_step;  // step at which the bond broke, -1 while intact
+  std::size_t size() const { return a.size(); }
+  std::size_t broken() const {
+    std::size_t c = 0;
+    for (int64_t s : broken_step) c += s >= 0;
+    return c;
+  }
+};
+
 }  // namespace odem

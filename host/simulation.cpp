@@ -8,6 +8,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "../kernels/bonds.h"
 #include "../kernels/cell_sort.h"
 #include "../kernels/force_assembly.h"
 #include "../kernels/integrator.h"
@@ -129,6 +130,9 @@ struct Simulation::Impl {
   NeighborList neighbors;
   PartnerShares shares;
   DeviceArray<int32_t> index_of_gid;
+  BondArrays bonds;
+  BondParams bond_params{};
+  DeviceArray<int32_t> bond_of_slot;
   DeviceArray<int64_t> tracked_ids;
   DeviceArray<double> tracked_values;
 
@@ -148,6 +152,7 @@ struct Simulation::Impl {
     walls.resize(w.size());
     walls.upload(w.data(), w.size());
     wall_history.resize(static_cast<int>(w.size()), n);
+    setup_bonds();
     rebuild(/*carry_history=*/false);
     compute_forces(/*dt=*/0.0, /*kick=*/false);  // F(t0) for the first half-kick; no history
   }
@@ -209,6 +214,33 @@ struct Simulation::Impl {
     particles.gid().upload(gid.data(), n);
   }
 
+  // Rest length = distance at start; bond radius = lambda min(r_i, r_j) (kernels/bonds.h).
+  void setup_bonds() {
+    const std::size_t nb = cfg.bonds.size();
+    if (nb == 0) return;
+    const ParticleSpec& s = cfg.particles;
+    const BondModelSpec& m = cfg.bond_model;
+    std::vector<int64_t> gi(nb), gj(nb);
+    std::vector<double> length0(nb), radius(nb);
+    for (std::size_t k = 0; k < nb; ++k) {
+      const int64_t a = cfg.bonds[k].a, b = cfg.bonds[k].b;
+      if (a < 0 || b < 0 || a >= static_cast<int64_t>(s.size()) ||
+          b >= static_cast<int64_t>(s.size()) || a == b)
+        throw InputError("bond " + std::to_string(k) + " joins particles " + std::to_string(a) +
+                         " and " + std::to_string(b) + ": not two distinct existing particles");
+      gi[k] = a;
+      gj[k] = b;
+      length0[k] = norm(s.position[a] - s.position[b]);
+      radius[k] = m.radius_ratio * std::min(s.radius[a], s.radius[b]);
+    }
+    bonds.upload(gi, gj, length0, radius, static_cast<long>(s.size()));
+    bond_params = {m.youngs_modulus, m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio)),
+                   m.radius_ratio, m.damping, m.tensile_strength, m.shear_strength,
+                   m.tension_only ? 1 : 0};
+  }
+
+  bool has_bonds() const { return bonds.size() > 0; }
+
   // Stops the run with the first offending particle: non-finite state or outside the domain.
   void check_particles() {
     const ParticleView p = particles.view();
@@ -242,6 +274,12 @@ struct Simulation::Impl {
     shares.resize(pairs);
     index_of_gid.resize(particles.size());
     index_particles_by_gid(particles.view(), index_of_gid.data());
+    if (has_bonds()) {
+      refresh_bond_ends(bonds.view(), index_of_gid.data());
+      bond_of_slot.resize(pairs);
+      find_bonds_of_slots(particles.view(), neighbors.view(), bonds.view(), bonds.by_gid_start(),
+                          bonds.by_gid_entry(), bond_of_slot.data());
+    }
     reset_reference_positions(particles.view());
     rebuild_requested = false;
     counters.rebuilds += 1;
@@ -249,32 +287,44 @@ struct Simulation::Impl {
     counters.build_seconds += omp_get_wtime() - t0;
   }
 
-  template <RollingModel R>
+  template <RollingModel R, bool HasWalls, bool HasBonds>
   void compute_forces_for(double dt, bool kick) {
     const double t0 = omp_get_wtime();
     const ParticleView p = particles.view();
-    compute_pair_forces<R>(p, neighbors.view(), neighbors.history().view(), shares.view(),
-                           params.data(), n_materials, dt);
+    const BondView bv = bonds.view();
+    compute_pair_forces<R, HasBonds>(p, neighbors.view(), neighbors.history().view(),
+                                     shares.view(), params.data(), n_materials,
+                                     bond_of_slot.data(), bv.broken, dt);
     const double t1 = omp_get_wtime();
-    const int n_walls = static_cast<int>(walls.size());
-    const double dt_kick = kick ? cfg.dt : 0.0;
-    if (n_walls > 0)
-      assemble_forces_and_kick<R, true>(p, neighbors.view(), shares.view(), walls.data(), n_walls,
-                                        wall_history.view(), params.data(), n_materials,
-                                        cfg.gravity, dt, dt_kick);
-    else
-      assemble_forces_and_kick<R, false>(p, neighbors.view(), shares.view(), walls.data(), 0,
-                                         wall_history.view(), params.data(), n_materials,
-                                         cfg.gravity, dt, dt_kick);
+    if constexpr (HasBonds) {
+      // dt = 0 at start-up: forces only, the incremental springs stay as they are.
+      counters.broken_bonds += compute_bond_forces(p, bv, bond_params, dt, step);
+    }
+    const double t2 = omp_get_wtime();
+    assemble_forces_and_kick<R, HasWalls, HasBonds>(
+        p, neighbors.view(), shares.view(), bv, {bonds.by_gid_start(), bonds.by_gid_entry()},
+        walls.data(), static_cast<int>(walls.size()), wall_history.view(), params.data(),
+        n_materials, cfg.gravity, dt, kick ? cfg.dt : 0.0);
     counters.force_seconds += t1 - t0;
-    counters.assemble_seconds += omp_get_wtime() - t1;
+    counters.bond_seconds += t2 - t1;
+    counters.assemble_seconds += omp_get_wtime() - t2;
+  }
+
+  // Picks the kernel specialisation for the features this scene uses.
+  template <RollingModel R>
+  void compute_forces_rolling(double dt, bool kick) {
+    const bool w = walls.size() > 0, b = has_bonds();
+    if (w && b) compute_forces_for<R, true, true>(dt, kick);
+    else if (w) compute_forces_for<R, true, false>(dt, kick);
+    else if (b) compute_forces_for<R, false, true>(dt, kick);
+    else compute_forces_for<R, false, false>(dt, kick);
   }
 
   void compute_forces(double dt, bool kick) {
     switch (cfg.rolling) {
-      case RollingModel::none: compute_forces_for<RollingModel::none>(dt, kick); break;
-      case RollingModel::cdt: compute_forces_for<RollingModel::cdt>(dt, kick); break;
-      case RollingModel::epsd2: compute_forces_for<RollingModel::epsd2>(dt, kick); break;
+      case RollingModel::none: compute_forces_rolling<RollingModel::none>(dt, kick); break;
+      case RollingModel::cdt: compute_forces_rolling<RollingModel::cdt>(dt, kick); break;
+      case RollingModel::epsd2: compute_forces_rolling<RollingModel::epsd2>(dt, kick); break;
     }
   }
 
@@ -391,7 +441,25 @@ long Simulation::wall_contact_count() const {
 std::size_t Simulation::device_bytes() const {
   const Impl& s = *impl_;
   return s.particles.bytes() + s.params.bytes() + s.walls.bytes() + s.wall_history.bytes() +
-         s.neighbors.bytes() + s.shares.bytes();
+         s.neighbors.bytes() + s.shares.bytes() + s.index_of_gid.bytes() + s.bonds.bytes() +
+         s.bond_of_slot.bytes();
+}
+
+long Simulation::bond_count() const { return impl_->bonds.size(); }
+
+BondState Simulation::download_bonds() const {
+  Impl& s = *impl_;
+  const long nb = s.bonds.size();
+  BondState out;
+  out.a.resize(nb);
+  out.b.resize(nb);
+  out.broken_step.resize(nb);
+  for (long k = 0; k < nb; ++k) {
+    out.a[k] = s.cfg.bonds[k].a;
+    out.b[k] = s.cfg.bonds[k].b;
+  }
+  s.bonds.broken_step().download(out.broken_step.data(), nb);
+  return out;
 }
 
 }  // namespace odem

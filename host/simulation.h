@@ -5,7 +5,8 @@
 //   ParticleState s = sim.download();   // host copy in global-id order (output, analysis)
 //
 // Per step: kick+drift (returns max displacement) -> rebuild if > skin/2 (cell sort, reorder,
-// Verlet list, history carried over) -> pair forces -> partner shares + walls + gravity + kick.
+// Verlet list, history carried over) -> pair forces -> bond forces (if any) -> partner and bond
+// shares + walls + gravity + kick.
 #pragma once
 #include <memory>
 #include <string>
@@ -23,6 +24,8 @@ struct RunCounters {
   double force_seconds = 0.0;  // wall time in pair forces
   double assemble_seconds = 0.0;  // partner shares, walls, gravity, kick
   double integrate_seconds = 0.0; // kick and drift
+  double bond_seconds = 0.0;      // bond forces and breakage
+  long broken_bonds = 0;          // bonds broken so far
 };
 
 struct EnergyReport {
@@ -51,6 +54,8 @@ class Simulation {
   long contact_count() const;             // touching particle pairs now
   long wall_contact_count() const;        // touching particle-wall pairs now
   const RunCounters& counters() const;
+  long bond_count() const;                // bonds at start (intact + broken)
+  BondState download_bonds() const;       // in the order of config().bonds
   std::size_t device_bytes() const;       // memory held on the execution device
 
   // Force a neighbour rebuild (and re-sort) at the next step, e.g. to test history carry-over.

@@ -22,8 +22,11 @@
 // |K_n (L - L0)| with `tension_only = false`.
 #pragma once
 #include <cstdint>
+#include <vector>
 
+#include "device_array.h"
 #include "hertz_mindlin.h"
+#include "neighbor_list.h"
 #include "particles.h"
 #include "vec3.h"
 
@@ -128,18 +131,14 @@ inline long compute_bond_forces(const ParticleView p, const BondView b, const Bo
     b.mb_x[k] = mb.x; b.mb_y[k] = mb.y; b.mb_z[k] = mb.z;
 
     // Guo et al. (2013) damping with reduced mass and reduced moment of inertia.
-    const double inv_mi = p.inv_mass[i], inv_mj = p.inv_mass[j];
-    const double m_eff = 1.0 / (inv_mi + inv_mj);
+    const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
     const double j_eff = 1.0 / (p.inv_inertia[i] + p.inv_inertia[j]);
     const double two_beta = 2.0 * bp.damping;
-    const Vec3 f_damp = (-two_beta * std::sqrt(m_eff * k_n) * v_n) * nrm -
-                        (two_beta * std::sqrt(m_eff * k_t)) * v_t;
-    const Vec3 m_damp = (-two_beta * std::sqrt(j_eff * k_tor) * w_n) * nrm -
-                        (two_beta * std::sqrt(j_eff * k_ben)) * w_t;
-
-    const Vec3 f_shear = fs + (-two_beta * std::sqrt(m_eff * k_t)) * v_t;
-    const Vec3 f = (-stretch_force) * nrm + fs + f_damp;
-    const Vec3 moments = mt + mb + m_damp;
+    const double f_normal = -stretch_force - two_beta * std::sqrt(m_eff * k_n) * v_n;
+    const Vec3 f_shear = fs - (two_beta * std::sqrt(m_eff * k_t)) * v_t;
+    const Vec3 moments = mt + mb - (two_beta * std::sqrt(j_eff * k_tor) * w_n) * nrm -
+                         (two_beta * std::sqrt(j_eff * k_ben)) * w_t;
+    const Vec3 f = f_normal * nrm + f_shear;
     const Vec3 n_x_fs = cross(nrm, f_shear);
     const Vec3 ti = moments - ci * n_x_fs;
     const Vec3 tj = -cj * n_x_fs - moments;
@@ -148,6 +147,112 @@ inline long compute_bond_forces(const ParticleView p, const BondView b, const Bo
     b.tj_x[k] = tj.x; b.tj_y[k] = tj.y; b.tj_z[k] = tj.z;
   }
   return broke;
+}
+
+// Bond state on the device. Bonds are fixed by global id; their storage indices are refreshed
+// from index_of_gid after every re-sort. by_gid_start/by_gid_entry list, per global id, the bonds
+// of that particle as entry = 2 * bond + side (side 0: the particle is end i, 1: end j), in
+// ascending bond order, so force sums have a fixed order.
+class BondArrays {
+ public:
+  static constexpr int kDoubleFields = 20;
+  void upload(const std::vector<int64_t>& gid_i, const std::vector<int64_t>& gid_j,
+              const std::vector<double>& length0, const std::vector<double>& radius,
+              long n_particles) {
+    n_ = static_cast<long>(gid_i.size());
+    i_.resize(n_); j_.resize(n_);
+    gid_i_.resize(n_); gid_j_.resize(n_);
+    broken_.resize(n_); broken_step_.resize(n_);
+    for (auto& a : d_) a.resize(n_);
+    gid_i_.upload(gid_i.data(), n_);
+    gid_j_.upload(gid_j.data(), n_);
+    d_[0].upload(length0.data(), n_);
+    d_[1].upload(radius.data(), n_);
+    const std::vector<double> zeros(n_, 0.0);
+    for (int k = 2; k < kDoubleFields; ++k) d_[k].upload(zeros.data(), n_);
+    const std::vector<uint8_t> intact(n_, 0);
+    broken_.upload(intact.data(), n_);
+    const std::vector<int64_t> never(n_, -1);
+    broken_step_.upload(never.data(), n_);
+
+    std::vector<int32_t> start(n_particles + 1, 0), entry(2 * n_);
+    for (long k = 0; k < n_; ++k) { ++start[gid_i[k] + 1]; ++start[gid_j[k] + 1]; }
+    for (long g = 0; g < n_particles; ++g) start[g + 1] += start[g];
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
+    for (long k = 0; k < n_; ++k) {
+      entry[fill[gid_i[k]]++] = static_cast<int32_t>(2 * k);
+      entry[fill[gid_j[k]]++] = static_cast<int32_t>(2 * k + 1);
+    }
+    by_gid_start_.resize(start.size());
+    by_gid_start_.upload(start.data(), start.size());
+    by_gid_entry_.resize(entry.size());
+    by_gid_entry_.upload(entry.data(), entry.size());
+  }
+
+  BondView view() {
+    BondView v;
+    v.n = n_;
+    v.i = i_.data(); v.j = j_.data();
+    v.gid_i = gid_i_.data(); v.gid_j = gid_j_.data();
+    double** f[kDoubleFields] = {&v.length0, &v.radius, &v.fs_x, &v.fs_y, &v.fs_z, &v.mt_x,
+                                 &v.mt_y, &v.mt_z, &v.mb_x, &v.mb_y, &v.mb_z, &v.f_x,
+                                 &v.f_y, &v.f_z, &v.ti_x, &v.ti_y, &v.ti_z, &v.tj_x,
+                                 &v.tj_y, &v.tj_z};
+    for (int k = 0; k < kDoubleFields; ++k) *f[k] = d_[k].data();
+    v.broken = broken_.data();
+    v.broken_step = broken_step_.data();
+    return v;
+  }
+  const int32_t* by_gid_start() const { return by_gid_start_.data(); }
+  const int32_t* by_gid_entry() const { return by_gid_entry_.data(); }
+  long size() const { return n_; }
+  DeviceArray<uint8_t>& broken() { return broken_; }
+  DeviceArray<int64_t>& broken_step() { return broken_step_; }
+  std::size_t bytes() const {
+    std::size_t b = i_.bytes() + j_.bytes() + gid_i_.bytes() + gid_j_.bytes() + broken_.bytes() +
+                    broken_step_.bytes() + by_gid_start_.bytes() + by_gid_entry_.bytes();
+    for (auto& a : d_) b += a.bytes();
+    return b;
+  }
+
+ private:
+  long n_ = 0;
+  DeviceArray<int32_t> i_, j_, by_gid_start_, by_gid_entry_;
+  DeviceArray<int64_t> gid_i_, gid_j_, broken_step_;
+  DeviceArray<uint8_t> broken_;
+  DeviceArray<double> d_[kDoubleFields];
+};
+
+// Storage indices of both ends from the global ids (after a re-sort).
+inline void refresh_bond_ends(const BondView b, const int32_t* index_of_gid) {
+  const long nb = b.n;
+  ODEM_FOR(b, index_of_gid)
+  for (long k = 0; k < nb; ++k) {
+    b.i[k] = index_of_gid[b.gid_i[k]];
+    b.j[k] = index_of_gid[b.gid_j[k]];
+  }
+}
+
+// For every neighbour slot, the bond joining its pair (-1 if none): bonded grains get no Hertz
+// contact while the bond holds (kernels/pair_forces.h).
+inline void find_bonds_of_slots(const ParticleView p, const NeighborView nl, const BondView b,
+                                const int32_t* by_gid_start, const int32_t* by_gid_entry,
+                                int32_t* bond_of_slot) {
+  const int n = p.n;
+  ODEM_FOR(p, nl, b, by_gid_start, by_gid_entry, bond_of_slot)
+  for (int i = 0; i < n; ++i) {
+    const int64_t g = p.gid[i];
+    for (int s = nl.start[i]; s < nl.start[i + 1]; ++s) {
+      const int64_t other = p.gid[nl.partner[s]];
+      int32_t found = -1;
+      for (int e = by_gid_start[g]; e < by_gid_start[g + 1]; ++e) {
+        const int32_t k = by_gid_entry[e] >> 1;
+        const int64_t end = (by_gid_entry[e] & 1) ? b.gid_i[k] : b.gid_j[k];
+        if (end == other) { found = k; break; }
+      }
+      bond_of_slot[s] = found;
+    }
+  }
 }
 
 }  // namespace odem

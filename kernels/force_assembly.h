@@ -1,10 +1,12 @@
-// Completes the force and torque on each particle after the pair kernel: adds the partner shares
-// of its pairs (reverse list, fixed order), the wall contacts and gravity, then applies the
+// Completes the force and torque on each particle after the pair and bond kernels: adds the
+// partner shares of its pairs (reverse list, fixed order), its bond shares (HasBonds), the wall
+// contacts (HasWalls) and gravity, then applies the
 // second half-kick of velocity Verlet (kernels/integrator.h). dt advances the wall-contact
 // history; dt_kick is the kick's step (0 when only the forces are wanted, as at start-up).
 #pragma once
 #include <cstdint>
 
+#include "bonds.h"
 #include "contact_params.h"
 #include "hertz_mindlin.h"
 #include "integrator.h"
@@ -23,13 +25,20 @@ struct WallHistoryView {
   uint8_t* touching;
 };
 
-template <RollingModel Rolling, bool HasWalls>
+// The bonds of each particle, by global id (kernels/bonds.h, BondArrays).
+struct BondsOfParticle {
+  const int32_t* start;
+  const int32_t* entry;
+};
+
+template <RollingModel Rolling, bool HasWalls, bool HasBonds>
 void assemble_forces_and_kick(const ParticleView p, const NeighborView nl,
-                              const PartnerShareView share, const Wall* walls, int n_walls,
+                              const PartnerShareView share, const BondView bonds,
+                              const BondsOfParticle bonds_of, const Wall* walls, int n_walls,
                               const WallHistoryView wh, const PairParams* params, int n_materials,
                               Vec3 gravity, double dt, double dt_kick) {
   const int n = p.n;
-  ODEM_FOR(p, nl, share, walls, wh, params, gravity)
+  ODEM_FOR(p, nl, share, bonds, bonds_of, walls, wh, params, gravity)
   for (int i = 0; i < n; ++i) {
     Vec3 f = load3(p.fx, p.fy, p.fz, i);
     Vec3 t = load3(p.tx, p.ty, p.tz, i);
@@ -38,6 +47,20 @@ void assemble_forces_and_kick(const ParticleView p, const NeighborView nl,
       if (!share.touching[s]) continue;
       f += Vec3{share.fx[s], share.fy[s], share.fz[s]};
       t += Vec3{share.tx[s], share.ty[s], share.tz[s]};
+    }
+    if constexpr (HasBonds) {
+      const int64_t g = p.gid[i];
+      for (int e = bonds_of.start[g]; e < bonds_of.start[g + 1]; ++e) {
+        const int k = bonds_of.entry[e] >> 1;
+        const Vec3 fk{bonds.f_x[k], bonds.f_y[k], bonds.f_z[k]};
+        if (bonds_of.entry[e] & 1) {
+          f -= fk;
+          t += Vec3{bonds.tj_x[k], bonds.tj_y[k], bonds.tj_z[k]};
+        } else {
+          f += fk;
+          t += Vec3{bonds.ti_x[k], bonds.ti_y[k], bonds.ti_z[k]};
+        }
+      }
     }
     const double inv_m = p.inv_mass[i];
     if constexpr (HasWalls) {

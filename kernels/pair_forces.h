@@ -9,10 +9,12 @@
 //   torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r (kernels/rolling_resistance.h).
 // The owner's share goes straight into its force/torque; the partner's share is written to the
 // slot and summed per particle in kernels/force_assembly.h. Templated on the rolling model so a
-// scene pays only for the model it uses.
+// scene pays only for the model it uses, and on HasBonds: pairs joined by an intact bond get no
+// contact force (the bond carries them, kernels/bonds.h); once it breaks they collide normally.
 #pragma once
 #include <cstdint>
 
+#include "bonds.h"
 #include "contact_params.h"
 #include "hertz_mindlin.h"
 #include "neighbor_list.h"
@@ -27,12 +29,12 @@ struct PartnerShareView {
   uint8_t* touching;
 };
 
-template <RollingModel Rolling>
+template <RollingModel Rolling, bool HasBonds>
 void compute_pair_forces(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
-                         double dt) {
+                         const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt) {
   const int n = p.n;
-  ODEM_FOR(p, nl, h, share, params)
+  ODEM_FOR(p, nl, h, share, params, bond_of_slot, bond_broken)
   for (int i = 0; i < n; ++i) {
     const Vec3 xi = load3(p.x, p.y, p.z, i);
     const Vec3 vi = load3(p.vx, p.vy, p.vz, i);
@@ -47,7 +49,9 @@ void compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
       const double rj = p.radius[j];
       const double radsum = ri + rj;
       const double rsq = dot(d, d);
-      if (rsq >= radsum * radsum) {
+      bool bonded = false;
+      if constexpr (HasBonds) bonded = bond_of_slot[s] >= 0 && !bond_broken[bond_of_slot[s]];
+      if (rsq >= radsum * radsum || bonded) {
         if (share.touching[s]) {  // contact just ended: forget its history
           share.touching[s] = 0;
           h.shear_x[s] = h.shear_y[s] = h.shear_z[s] = 0.0;
