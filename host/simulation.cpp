@@ -200,12 +200,13 @@ struct Simulation::Impl {
     for (int f : {kForceX, kForceY, kForceZ, kTorqueX, kTorqueY, kTorqueZ})
       put(f, [](int) { return 0.0; });
     put(kRadius, [&](int i) { return s.radius[i]; });
+    auto fixed = [&](int i) { return (s.flags[i] & kFlagFixed) != 0; };
     put(kInvMass, [&](int i) {
-      return 1.0 / sphere_mass(s.radius[i], cfg.materials[s.material[i]].density);
+      return fixed(i) ? 0.0 : 1.0 / sphere_mass(s.radius[i], cfg.materials[s.material[i]].density);
     });
     put(kInvInertia, [&](int i) {
       const double m = sphere_mass(s.radius[i], cfg.materials[s.material[i]].density);
-      return 1.0 / (0.4 * m * s.radius[i] * s.radius[i]);
+      return fixed(i) ? 0.0 : 1.0 / (0.4 * m * s.radius[i] * s.radius[i]);
     });
     particles.material().upload(s.material.data(), n);
     particles.flags().upload(s.flags.data(), n);

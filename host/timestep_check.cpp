@@ -40,6 +40,39 @@ double largest_particle_speed(const SimulationConfig& c) {
   return surface + std::sqrt(2.0 * fall);
 }
 
+// The smallest critical time step over the bonds' modes (Guo et al. 2013), and which it is.
+double bond_critical_time(const SimulationConfig& c, std::string& which) {
+  const BondModelSpec& b = c.bond_model;
+  const double g = b.youngs_modulus / (2.0 * (1.0 + b.poisson_ratio));
+  double smallest = kInf;
+  for (std::size_t k = 0; k < c.bonds.size(); ++k) {
+    const int64_t i = c.bonds[k].a, j = c.bonds[k].b;
+    const double ri = c.particles.radius[i], rj = c.particles.radius[j];
+    const double mi = sphere_mass(ri, c.materials[c.particles.material[i]].density);
+    const double mj = sphere_mass(rj, c.materials[c.particles.material[j]].density);
+    const double m_eff = mi * mj / (mi + mj);
+    const double ii = 0.4 * mi * ri * ri, ij = 0.4 * mj * rj * rj;
+    const double j_eff = ii * ij / (ii + ij);
+    const double l0 = norm(c.particles.position[i] - c.particles.position[j]);
+    const double rb = b.radius_ratio * std::min(ri, rj);
+    const double area = M_PI * rb * rb, polar = 0.5 * M_PI * rb * rb * rb * rb;
+    const struct { const char* mode; double inertia, stiffness; } modes[] = {
+        {"stretching", m_eff, b.youngs_modulus * area / l0},
+        {"shear", m_eff, g * area / l0},
+        {"twisting", j_eff, g * polar / l0},
+        {"bending", j_eff, b.youngs_modulus * 0.5 * polar / l0}};
+    for (const auto& m : modes) {
+      const double t = std::sqrt(m.inertia / m.stiffness) / (1.0 + 2.93 * b.damping);
+      if (t < smallest) {
+        smallest = t;
+        which = std::string("bond critical time step (Guo et al. 2013) of the ") + m.mode +
+                " mode of bond " + std::to_string(k) + ", " + format(t) + " s";
+      }
+    }
+  }
+  return smallest;
+}
+
 }  // namespace
 
 TimeStepLimits compute_time_step_limits(const SimulationConfig& c) {
@@ -50,7 +83,7 @@ TimeStepLimits compute_time_step_limits(const SimulationConfig& c) {
     if (r == 0.0 || c.particles.radius[i] < r) r = c.particles.radius[i];
   }
 
-  TimeStepLimits limits{kInf, kInf, kInf, "none (no particles)"};
+  TimeStepLimits limits{kInf, kInf, kInf, kInf, "none (no particles)"};
   std::string rayleigh_from, hertz_from;
   const double v = largest_particle_speed(c);
   for (std::size_t a = 0; a < c.materials.size(); ++a) {
@@ -87,14 +120,20 @@ TimeStepLimits compute_time_step_limits(const SimulationConfig& c) {
     }
   }
 
+  std::string bond_from;
+  limits.bond_time = bond_critical_time(c, bond_from);
   const double by_rayleigh = kRayleighFraction * limits.rayleigh_time;
   const double by_hertz = kHertzFraction * limits.hertz_time;
-  if (by_rayleigh <= by_hertz && by_rayleigh < kInf) {
+  const double by_bond = limits.bond_time;
+  if (by_rayleigh <= by_hertz && by_rayleigh <= by_bond && by_rayleigh < kInf) {
     limits.dt_max_recommended = by_rayleigh;
     limits.limiting = format(kRayleighFraction) + " x " + rayleigh_from;
-  } else if (by_hertz < kInf) {
+  } else if (by_hertz <= by_bond && by_hertz < kInf) {
     limits.dt_max_recommended = by_hertz;
     limits.limiting = "1/" + format(1.0 / kHertzFraction) + " of the " + hertz_from;
+  } else if (by_bond < kInf) {
+    limits.dt_max_recommended = by_bond;
+    limits.limiting = bond_from;
   }
   return limits;
 }

@@ -9,7 +9,10 @@
 //     at the largest impact speed v expected: the fastest particle surface (|v| + |w| r) plus the
 //     speed gained by falling across the domain, sqrt(2 sum_k |g_k| L_k); twice that between two
 //     particles. Without gravity and with everything at rest there are no impacts: t_H = inf.
-//   Recommended: dt <= kRayleighFraction T_R and dt <= kHertzFraction t_H.
+//   Bond critical time step (Guo et al. 2013, with their damping beta):
+//     dt_c = sqrt(M / K) / (1 + 2.93 beta), for every bond and each of its four modes: M = m* with
+//     K_n and K_t, M = J* (reduced moment of inertia, J = 2/5 m r^2) with K_tor and K_ben.
+//   Recommended: dt <= kRayleighFraction T_R, dt <= kHertzFraction t_H and dt <= dt_c.
 #pragma once
 #include <string>
 #include <vector>
@@ -24,7 +27,8 @@ constexpr double kHertzFraction = 1.0 / 20.0;
 struct TimeStepLimits {
   double rayleigh_time;       // s, smallest over particle materials (inf without particles)
   double hertz_time;          // s, smallest over touching pairs (inf without impacts)
-  double dt_max_recommended;  // s, min(kRayleighFraction T_R, kHertzFraction t_H)
+  double bond_time;           // s, the smallest bond critical time step (inf without bonds)
+  double dt_max_recommended;  // s, min(kRayleighFraction T_R, kHertzFraction t_H, dt_c)
   std::string limiting;       // which bound sets dt_max_recommended, for messages
 };
 

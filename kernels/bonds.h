@@ -131,8 +131,10 @@ inline long compute_bond_forces(const ParticleView p, const BondView b, const Bo
     b.mb_x[k] = mb.x; b.mb_y[k] = mb.y; b.mb_z[k] = mb.z;
 
     // Guo et al. (2013) damping with reduced mass and reduced moment of inertia.
-    const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
-    const double j_eff = 1.0 / (p.inv_inertia[i] + p.inv_inertia[j]);
+    const double inv_m = p.inv_mass[i] + p.inv_mass[j];
+    const double inv_j = p.inv_inertia[i] + p.inv_inertia[j];
+    const double m_eff = inv_m > 0.0 ? 1.0 / inv_m : 0.0;  // two fixed grains: no damping
+    const double j_eff = inv_j > 0.0 ? 1.0 / inv_j : 0.0;
     const double two_beta = 2.0 * bp.damping;
     const double f_normal = -stretch_force - two_beta * std::sqrt(m_eff * k_n) * v_n;
     const Vec3 f_shear = fs - (two_beta * std::sqrt(m_eff * k_t)) * v_t;

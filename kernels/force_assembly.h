@@ -88,7 +88,8 @@ void assemble_forces_and_kick(const ParticleView p, const NeighborView nl,
         const PairParams& pp = params[row + walls[w].material];
         Vec3 shear{wh.shear_x[hk], wh.shear_y[hk], wh.shear_z[hk]};
         const HertzMindlinResult c =
-            hertz_mindlin_force(nrm, overlap, v_rel, ri, 1.0 / inv_m, pp, dt, shear);
+            hertz_mindlin_force(nrm, overlap, v_rel, ri, inv_m > 0.0 ? 1.0 / inv_m : 0.0, pp, dt,
+                                shear);
         wh.shear_x[hk] = shear.x; wh.shear_y[hk] = shear.y; wh.shear_z[hk] = shear.z;
         Vec3 roll{wh.roll_x[hk], wh.roll_y[hk], wh.roll_z[hk]};
         const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi, ri, c.fn, c.k_t,

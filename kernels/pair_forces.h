@@ -63,7 +63,8 @@ void compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
       const Vec3 nrm = (1.0 / dist) * d;
       const double overlap = radsum - dist;
       const double r_eff = ri * rj / radsum;
-      const double m_eff = 1.0 / (inv_mi + p.inv_mass[j]);
+      const double inv_sum = inv_mi + p.inv_mass[j];
+      const double m_eff = inv_sum > 0.0 ? 1.0 / inv_sum : 0.0;  // two fixed grains: no damping
       const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
       const Vec3 wj = load3(p.wx, p.wy, p.wz, j);
       const Vec3 v_rel =

@@ -15,6 +15,7 @@ namespace odem {
 enum ParticleFlag : int32_t {
   kFlagNone = 0,
   kFlagProjectile = 1,  // grain came from a bonded projectile (kept through output)
+  kFlagFixed = 2,       // never moves: infinite mass and inertia (clamps, fixed obstacles)
 };
 
 // What the kernels see: plain device pointers, passed by value into target regions.
