@@ -97,16 +97,28 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
 
   const long total = config.total_steps();
   const long snapshot_period = period_in_steps(config.output.snapshot_every, config.dt);
-  const long track_period = config.output.track.empty() ? 0 : config.output.track_every;
+  const long track_period = config.output.track_every;
   SnapshotSeries snapshots(dir);
+  SeriesWriter series(dir);
   std::unique_ptr<TimeseriesWriter> timeseries;
-  if (track_period > 0) timeseries = std::make_unique<TimeseriesWriter>(dir);
+  if (!config.output.track.empty()) timeseries = std::make_unique<TimeseriesWriter>(dir);
+  const double bonds_total = static_cast<double>(sim.bond_count());
 
+  auto write_snapshot_now = [&]() {
+    const BondState bonds = sim.download_bonds();
+    snapshots.write(sim.download(), sim.time(), sim.step(), &bonds);
+  };
   auto write_events = [&](long step) {
-    if (timeseries && step % track_period == 0)
-      timeseries->append(step, sim.time(), sim.download(config.output.track));
-    if (snapshot_period > 0 && step % snapshot_period == 0 && step < total)
-      snapshots.write(sim.download(), sim.time(), step);
+    if (step % track_period == 0) {
+      const EnergyReport e = sim.kinetic_energy();
+      const double broken = static_cast<double>(sim.counters().broken_bonds);
+      series.append(step, {sim.time(), e.translational, e.rotational,
+                           static_cast<double>(sim.contact_count()),
+                           static_cast<double>(sim.wall_contact_count()), broken,
+                           bonds_total > 0 ? 100.0 * broken / bonds_total : 0.0});
+      if (timeseries) timeseries->append(step, sim.time(), sim.download(config.output.track));
+    }
+    if (snapshot_period > 0 && step % snapshot_period == 0 && step < total) write_snapshot_now();
   };
 
   ProgressLine progress(!options.quiet, config.output.progress_every, total,
@@ -116,7 +128,7 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
   while (sim.step() < total) {
     long next = total;
     if (snapshot_period > 0) next = std::min(next, (sim.step() / snapshot_period + 1) * snapshot_period);
-    if (track_period > 0) next = std::min(next, (sim.step() / track_period + 1) * track_period);
+    next = std::min(next, (sim.step() / track_period + 1) * track_period);
     const long chunk = std::min(next - sim.step(), 1000L);
     const double t0 = omp_get_wtime();
     sim.advance(chunk);
@@ -124,7 +136,8 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
     write_events(sim.step());
     progress.update(sim.step(), sim.time());
   }
-  snapshots.write(sim.download(), sim.time(), sim.step());
+  write_snapshot_now();
+  series.flush();
   if (timeseries) timeseries->flush();
 
   const EnergyReport ke = sim.kinetic_energy();
@@ -147,6 +160,7 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
        {{"neighbour_build", k.build_seconds},
         {"integration", k.integrate_seconds},
         {"pair_forces", k.force_seconds},
+        {"bonds", k.bond_seconds},
         {"walls_gravity_kick", k.assemble_seconds}}},
       {"kinetic_energy", {{"translational", ke.translational}, {"rotational", ke.rotational},
                           {"total", ke.total_kinetic()}}},
@@ -155,7 +169,10 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
         {"contacts", sim.contact_count()},
         {"wall_contacts", sim.wall_contact_count()},
         {"neighbour_pairs", k.pairs},
-        {"neighbour_rebuilds", k.rebuilds}}},
+        {"neighbour_rebuilds", k.rebuilds},
+        {"bonds", sim.bond_count()},
+        {"broken_bonds", k.broken_bonds}}},
+      {"broken_bonds_percent", bonds_total > 0 ? 100.0 * k.broken_bonds / bonds_total : 0.0},
       {"device_bytes_per_particle", sim.device_bytes() / n},
       {"gravity", vec_json(config.gravity)},
       {"snapshots", snapshots.snapshots().size()},

@@ -20,32 +20,37 @@ std::string join(const std::string& dir, const std::string& name) {
 
 }  // namespace
 
-TimeseriesWriter::TimeseriesWriter(const std::string& dir)
-    : path_(join(dir, "timeseries.csv")), file_(nullptr, std::fclose) {
+CsvWriter::CsvWriter(const std::string& dir, const std::string& name, const std::string& header)
+    : path_(join(dir, name)), file_(nullptr, std::fclose) {
   ensure_directory(dir);
   file_.reset(std::fopen(path_.c_str(), "w"));
   if (!file_) throw OutputError("cannot open " + path_ + ": " + std::strerror(errno));
-  std::fprintf(file_.get(), "%s\n", kHeader);
+  std::fprintf(file_.get(), "%s\n", header.c_str());
   flush();
 }
 
-void TimeseriesWriter::append(long step, double t, const ParticleState& tracked) {
+void CsvWriter::row(long step, const std::vector<double>& values) {
   std::FILE* out = file_.get();
-  for (std::size_t i = 0; i < tracked.size(); ++i) {
-    std::fprintf(out, "%ld,%.17g,%" PRId64, step, t, tracked.id[i]);
-    for (const Vec3& v : {tracked.position[i], tracked.velocity[i], tracked.angular_velocity[i],
-                          tracked.force[i], tracked.torque[i]}) {
-      std::fprintf(out, ",%.17g,%.17g,%.17g", v.x, v.y, v.z);
-    }
-    std::fputc('\n', out);
-  }
+  std::fprintf(out, "%ld", step);
+  for (double v : values) std::fprintf(out, ",%.17g", v);
+  std::fputc('\n', out);
   flush();
 }
 
 // Also reports a failure of any earlier write (the stream's error flag stays set).
-void TimeseriesWriter::flush() {
+void CsvWriter::flush() {
   if (std::fflush(file_.get()) != 0 || std::ferror(file_.get())) {
     throw OutputError("cannot write " + path_ + ": " + std::strerror(errno));
+  }
+}
+
+void TimeseriesWriter::append(long step, double t, const ParticleState& tracked) {
+  for (std::size_t i = 0; i < tracked.size(); ++i) {
+    std::vector<double> values{t, static_cast<double>(tracked.id[i])};
+    for (const Vec3& v : {tracked.position[i], tracked.velocity[i], tracked.angular_velocity[i],
+                          tracked.force[i], tracked.torque[i]})
+      values.insert(values.end(), {v.x, v.y, v.z});
+    csv_.row(step, values);
   }
 }
 
@@ -61,9 +66,10 @@ std::string SnapshotSeries::file_name(long step) {
   return name;
 }
 
-const SnapshotInfo& SnapshotSeries::write(const ParticleState& state, double time, long step) {
+const SnapshotInfo& SnapshotSeries::write(const ParticleState& state, double time, long step,
+                                          const BondState* bonds) {
   const SnapshotInfo info{file_name(step), time, step, state.size()};
-  write_snapshot(join(dir_, info.file), state, time, step);
+  write_snapshot(join(dir_, info.file), state, time, step, bonds);
 
   auto same_step = [step](const SnapshotInfo& s) { return s.step == step; };
   auto existing = std::find_if(snapshots_.begin(), snapshots_.end(), same_step);

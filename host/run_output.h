@@ -15,29 +15,50 @@
 
 namespace odem {
 
-// Appends rows to <dir>/timeseries.csv. This is the only output that is not replaced atomically:
-// it grows during the run and is flushed after every append, so a crash can leave at most the
-// rows of one append incomplete (resuming a run is to truncate it to the checkpoint's step).
-class TimeseriesWriter {
+// A CSV file that grows during the run: the only output not replaced atomically. It is flushed
+// after every row, so a crash loses at most the row being written (a resumed run truncates it to
+// the checkpoint's step).
+class CsvWriter {
  public:
-  static constexpr const char* kHeader =
-      "step,t,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz";
-
-  // Creates `dir` if needed and starts the file (truncated) with the header. Throws OutputError.
-  explicit TimeseriesWriter(const std::string& dir);
-
-  // One row per particle of `tracked` (position, velocity, angular velocity, force, torque), every
-  // number with 17 significant digits so that it reads back bitwise. Throws OutputError.
-  void append(long step, double t, const ParticleState& tracked);
-
+  // Creates `dir` if needed and starts <dir>/<name> (truncating it) with `header`.
+  CsvWriter(const std::string& dir, const std::string& name, const std::string& header);
+  // One row: an integer step, then the values with 17 significant digits (they read back bitwise).
+  void row(long step, const std::vector<double>& values);
   // Pushes buffered rows to the operating system. Throws OutputError.
   void flush();
-
   const std::string& path() const { return path_; }
 
  private:
   std::string path_;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;
+};
+
+// <dir>/timeseries.csv: one row per tracked particle every output.track_every steps.
+class TimeseriesWriter {
+ public:
+  static constexpr const char* kHeader =
+      "step,t,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz";
+  explicit TimeseriesWriter(const std::string& dir) : csv_(dir, "timeseries.csv", kHeader) {}
+  void append(long step, double t, const ParticleState& tracked);
+  void flush() { csv_.flush(); }
+  const std::string& path() const { return csv_.path(); }
+
+ private:
+  CsvWriter csv_;
+};
+
+// <dir>/series.csv: quantities of the whole system every output.track_every steps.
+class SeriesWriter {
+ public:
+  static constexpr const char* kHeader =
+      "step,t,kinetic_translational,kinetic_rotational,contacts,wall_contacts,broken_bonds,"
+      "broken_bonds_percent";
+  explicit SeriesWriter(const std::string& dir) : csv_(dir, "series.csv", kHeader) {}
+  void append(long step, const std::vector<double>& values) { csv_.row(step, values); }
+  void flush() { csv_.flush(); }
+
+ private:
+  CsvWriter csv_;
 };
 
 // Writes `summary` to `path` atomically, pretty-printed with an indent of 2. Throws OutputError.
@@ -50,7 +71,8 @@ class SnapshotSeries {
   explicit SnapshotSeries(std::string dir);  // creates `dir` if needed; throws OutputError
 
   // Writes the snapshot of `step` and the index. Writing the same step again replaces its entry.
-  const SnapshotInfo& write(const ParticleState& state, double time, long step);
+  const SnapshotInfo& write(const ParticleState& state, double time, long step,
+                            const BondState* bonds = nullptr);
 
   static std::string file_name(long step);  // "snapshot_000000042.h5"
   const std::string& dir() const { return dir_; }

@@ -205,7 +205,7 @@ class SnapshotWriter {
 };
 
 std::string snapshot_image(const std::string& path, const ParticleState& state, double time,
-                           long step) {
+                           long step, const BondState* bonds) {
   const std::size_t bytes_per_particle = sizeof(int64_t) + 5 * sizeof(Vec3) + sizeof(double) +
                                          2 * sizeof(int32_t);
   SnapshotWriter out(path, state.size() * bytes_per_particle + (64 << 10));
@@ -224,6 +224,13 @@ std::string snapshot_image(const std::string& path, const ParticleState& state, 
   out.column("material", state.material);
   out.column("flags", state.flags);
   out.end_group();
+  if (bonds && bonds->size() > 0) {
+    out.begin_group("bonds");
+    out.column("a", bonds->a);
+    out.column("b", bonds->b);
+    out.column("broken_step", bonds->broken_step);
+    out.end_group();
+  }
   return out.finish();
 }
 
@@ -270,6 +277,8 @@ class SnapshotReader {
     if (H5Aread(attribute.get(), Hdf5Type<T>::memory(), &value) < 0) unreadable_attribute(name);
     return value;
   }
+
+  bool has_group(const char* name) const { return H5Lexists(file_.get(), name, H5P_DEFAULT) > 0; }
 
   void open_group(const char* name) {
     if (H5Lexists(file_.get(), name, H5P_DEFAULT) <= 0) fail(std::string("missing group /") + name);
@@ -371,12 +380,30 @@ std::string xml_escaped(const std::string& text) {
 
 }  // namespace
 
-void write_snapshot(const std::string& path, const ParticleState& state, double time, long step) {
+void write_snapshot(const std::string& path, const ParticleState& state, double time, long step,
+                    const BondState* bonds) {
   if (!lengths_consistent(state)) {
     throw OutputError("cannot write snapshot " + path + ": the particle arrays differ in length");
   }
+  if (bonds && (bonds->b.size() != bonds->size() || bonds->broken_step.size() != bonds->size())) {
+    throw OutputError("cannot write snapshot " + path + ": the bond arrays differ in length");
+  }
   QuietHdf5 quiet;
-  write_file_atomically(path, snapshot_image(path, state, time, step));
+  write_file_atomically(path, snapshot_image(path, state, time, step, bonds));
+}
+
+BondState read_snapshot_bonds(const std::string& path) {
+  QuietHdf5 quiet;
+  SnapshotReader in(path);
+  BondState bonds;
+  if (!in.has_group("bonds")) return bonds;
+  in.open_group("bonds");
+  in.column("a", bonds.a);
+  in.column("b", bonds.b);
+  in.column("broken_step", bonds.broken_step);
+  if (bonds.b.size() != bonds.a.size() || bonds.broken_step.size() != bonds.a.size())
+    throw InputError("snapshot " + path + ": the datasets of /bonds differ in length");
+  return bonds;
 }
 
 ParticleState read_snapshot(const std::string& path, double* time, long* step) {

@@ -11,6 +11,8 @@
 //   /particles/radius            double [N]
 //   /particles/material          int32  [N]
 //   /particles/flags             int32  [N]
+//   /bonds/a, /bonds/b           int64  [M]  global ids of the bonded particles (only with bonds)
+//   /bonds/broken_step           int64  [M]  step at which the bond broke, -1 while intact
 #pragma once
 #include <string>
 #include <vector>
@@ -26,8 +28,12 @@ struct SnapshotInfo {
   std::size_t particles = 0;
 };
 
-// Writes `state` to `path` atomically. Throws OutputError.
-void write_snapshot(const std::string& path, const ParticleState& state, double time, long step);
+// Writes `state` (and the bonds, if given) to `path` atomically. Throws OutputError.
+void write_snapshot(const std::string& path, const ParticleState& state, double time, long step,
+                    const BondState* bonds = nullptr);
+
+// The bonds of a snapshot (none if it has no /bonds group). Throws InputError.
+BondState read_snapshot_bonds(const std::string& path);
 
 // Reads a snapshot written by write_snapshot. Throws InputError naming the file and what is wrong.
 ParticleState read_snapshot(const std::string& path, double* time = nullptr, long* step = nullptr);

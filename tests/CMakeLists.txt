@@ -1,5 +1,7 @@
 # Every tests/test_unit_*.cpp and tests/test_physics_*.cpp is one GoogleTest executable, labelled
 # `unit` or `physics` for CTest (`ctest -L physics`). Tests run from tests/ so they find tests/data.
+# Each test runs on one OpenMP thread, since CTest runs several at once on the machine's cores
+# (tests of thread-count independence set their thread counts themselves).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -17,6 +19,6 @@ foreach(src ${ODEM_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE odem_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              ODEM_BINARY="$<TARGET_FILE:odem>")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT OMP_NUM_THREADS=1
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endforeach()
