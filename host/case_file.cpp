@@ -14,7 +14,10 @@
 #include <sstream>
 #include <variant>
 
+#include "../kernels/particles.h"
+#include "agglomerate.h"
 #include "errors.h"
+#include "grain_generator.h"
 #include "particle_file.h"
 
 namespace odem {
@@ -548,11 +551,165 @@ void read_particle_block(const Table& block, const fs::path& base_dir, Simulatio
   }
 }
 
+// [[random_grains]]: grains on a jittered lattice in a region (host/grain_generator.h).
+void read_random_grains_block(const Table& block, SimulationConfig& config) {
+  const int material = material_reference(block.get("material"), config);
+  RandomGrainsSpec spec;
+  const Value count = block.get("count");
+  spec.count = count.integer(1);
+  const Value mean = block.get("diameter_mean");
+  spec.diameter_mean = mean.number(kPositive);
+  spec.diameter_std = block.number_or("diameter_std", 0.0, kNonNegative);
+  for (const char* key : {"diameter_min", "diameter_max"})
+    if (spec.diameter_std > 0.0 && !block.has(key)) block.missing(key, " (diameter_std > 0)");
+  spec.diameter_min = block.number_or("diameter_min", spec.diameter_mean, kPositive);
+  spec.diameter_max = block.number_or("diameter_max", spec.diameter_mean, kPositive);
+  if (spec.diameter_max < spec.diameter_min)
+    block.get("diameter_max")
+        .fail("must be >= diameter_min = " + format_number(spec.diameter_min));
+  if (spec.diameter_mean < spec.diameter_min || spec.diameter_mean > spec.diameter_max)
+    mean.fail("must be in [diameter_min, diameter_max] = [" + format_number(spec.diameter_min) +
+              ", " + format_number(spec.diameter_max) + "]");
+  const Value region = block.get("region");
+  if (choice(region, {"cylinder", "box"}) == 0) {
+    for (const char* key : {"min", "max"}) block.forbid(key, "not used by a cylinder region");
+    spec.region = RandomGrainsSpec::Region::cylinder;
+    const std::vector<double> center = block.get("center").numbers(2);
+    spec.center_x = center[0];
+    spec.center_y = center[1];
+    spec.radius = block.get("radius").number(kPositive);
+    spec.z_min = block.get("z_min").number();
+    const Value z_max = block.get("z_max");
+    spec.z_max = z_max.number();
+    if (!(spec.z_min < spec.z_max)) z_max.fail("z_min must be < z_max");
+  } else {
+    for (const char* key : {"center", "radius", "z_min", "z_max"})
+      block.forbid(key, "not used by a box region");
+    spec.region = RandomGrainsSpec::Region::box;
+    spec.box_min = block.get("min").vec3();
+    const Value max = block.get("max");
+    spec.box_max = max.vec3();
+    const Vec3 lo = spec.box_min, hi = spec.box_max;
+    if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+      max.fail("must be greater than min = " + format_vector(lo) + " in every component");
+  }
+  const auto v = block.find("velocity");
+  const Vec3 velocity = v ? v->vec3() : Vec3{0, 0, 0};
+  if (const auto seed = block.find("seed")) spec.seed = static_cast<uint64_t>(seed->integer(0));
+  GeneratedGrains grains;
+  try {
+    grains = generate_random_grains(spec);
+  } catch (const InputError& e) {
+    count.fail(e.what());
+  }
+  for (std::size_t k = 0; k < grains.size(); ++k) {
+    check_start_position(config, config.particles.size(), grains.position[k], grains.radius[k],
+                         region);
+    config.particles.add(material, grains.radius[k], grains.position[k], velocity);
+  }
+}
+
+// [[agglomerate]]: a bonded, packed sphere of grains (host/agglomerate.h).
+void read_agglomerate_block(const Table& block, SimulationConfig& config) {
+  const int material = material_reference(block.get("material"), config);
+  AgglomerateSpec spec;
+  spec.density = config.materials[material].density;
+  const Value grains = block.get("grains");
+  spec.grains = grains.integer(1);
+  spec.grain_radius = block.get("grain_radius").number(kPositive);
+  const Value diameter = block.get("diameter");
+  spec.diameter = diameter.number(kPositive);
+  if (!(spec.diameter > 2.0 * spec.grain_radius))
+    diameter.fail("must be > 2 grain_radius = " + format_number(2.0 * spec.grain_radius));
+  const double phi =
+      static_cast<double>(spec.grains) * std::pow(spec.grain_radius / (0.5 * spec.diameter), 3);
+  if (phi > kAgglomerateMaxPackingFraction)
+    grains.fail("packing fraction grains * grain_radius^3 / (diameter/2)^3 = " +
+                format_number(phi) + " is above " +
+                format_number(kAgglomerateMaxPackingFraction) +
+                ", the densest random packing the generator makes");
+  const Value center = block.get("center");
+  spec.center = center.vec3();
+  if (const auto v = block.find("velocity")) spec.velocity = v->vec3();
+  if (const auto axis = block.find("spin_axis")) {
+    spec.spin_axis = axis->vec3();
+    if (norm(spec.spin_axis) == 0.0) axis->fail("must not be the zero vector");
+  }
+  if (const auto ratio = block.find("spin_energy_ratio")) {
+    spec.spin_energy_ratio = ratio->number(kNonNegative);
+    if (spec.spin_energy_ratio > 0.0 && norm(spec.velocity) == 0.0)
+      ratio->fail("needs a nonzero velocity (the spin energy is this ratio times 1/2 M |v|^2)");
+  }
+  spec.bond_gap = block.number_or("bond_gap", spec.bond_gap, Range{0.0, 1.0, true, true});
+  if (const auto seed = block.find("seed")) spec.seed = static_cast<uint64_t>(seed->integer(0));
+  Agglomerate a;
+  try {
+    a = generate_agglomerate(spec);
+  } catch (const InputError& e) {
+    grains.fail(e.what());
+  }
+  const std::size_t first = config.particles.size();
+  if (const auto o =
+          find_agglomerate_overlap(config.particles, first, a, spec.center, spec.diameter))
+    center.fail("grain " + std::to_string(o->grain) + " (particle " +
+                std::to_string(first + o->grain) + ") at " +
+                format_vector(a.position[o->grain]) + " overlaps particle " +
+                std::to_string(o->particle) + " at " +
+                format_vector(config.particles.position[o->particle]) + ": centre distance " +
+                format_number(o->distance) + " m < sum of radii " + format_number(o->contact) +
+                " m");
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    check_start_position(config, first + k, a.position[k], a.grain_radius, center);
+    config.particles.add(material, a.grain_radius, a.position[k], a.velocity[k],
+                         a.angular_velocity, kFlagProjectile);
+  }
+  for (const auto& [i, j] : a.bonds)
+    config.bonds.push_back(BondSpec{static_cast<int64_t>(first) + i,
+                                    static_cast<int64_t>(first) + j});
+  a.report.first_id = static_cast<int64_t>(first);
+  config.agglomerates.push_back(a.report);
+}
+
+// Global ids: [[particles]] blocks first, then [[random_grains]], then [[agglomerate]], each kind
+// in file order.
 void read_particles(const Table& root, const fs::path& base_dir, SimulationConfig& config) {
   const auto blocks = root.tables(
       "particles", {"material", "file", "position", "radius", "velocity", "angular_velocity"});
   for (const Table& block : blocks) read_particle_block(block, base_dir, config);
-  if (config.particles.size() == 0) root.fail("at least one [[particles]] block is required");
+  for (const Table& block : root.tables(
+           "random_grains", {"material", "count", "diameter_mean", "diameter_std", "diameter_min",
+                             "diameter_max", "region", "center", "radius", "z_min", "z_max",
+                             "min", "max", "velocity", "seed"}))
+    read_random_grains_block(block, config);
+  for (const Table& block : root.tables(
+           "agglomerate", {"material", "grains", "grain_radius", "diameter", "center",
+                           "velocity", "spin_axis", "spin_energy_ratio", "bond_gap", "seed"}))
+    read_agglomerate_block(block, config);
+  if (config.particles.size() == 0)
+    root.fail("at least one [[particles]] block is required (or [[random_grains]], "
+              "[[agglomerate]])");
+}
+
+// [bond]: the bond model, required exactly when an [[agglomerate]] makes bonds.
+void read_bond(const Table& root, SimulationConfig& config) {
+  const auto bond = root.optional_table(
+      "bond", {"youngs_modulus", "poisson_ratio", "radius_ratio", "damping", "tensile_strength",
+               "shear_strength", "tension_only"});
+  if (!bond) {
+    if (!config.agglomerates.empty())
+      root.fail("missing required table [bond] (the [[agglomerate]] blocks make bonds)");
+    return;
+  }
+  if (config.agglomerates.empty())
+    bond->fail("no [[agglomerate]] block makes bonds for it (remove [bond] or add one)");
+  BondModelSpec& b = config.bond_model;
+  b.youngs_modulus = bond->get("youngs_modulus").number(kPositive);
+  b.poisson_ratio = bond->get("poisson_ratio").number(kPoissonRatio);
+  b.radius_ratio = bond->get("radius_ratio").number(Range{0.0, 1.0, true, false});
+  b.damping = bond->number_or("damping", 0.0, kNonNegative);
+  b.tensile_strength = bond->get("tensile_strength").number(kPositive);
+  b.shear_strength = bond->get("shear_strength").number(kPositive);
+  if (const auto t = bond->find("tension_only")) b.tension_only = t->boolean();
 }
 
 // Every material pair that can touch needs a [[pair]]: particle-particle and particle-wall.
@@ -608,7 +765,8 @@ void read_output(const Table& root, const fs::path& base_dir, SimulationConfig& 
 SimulationConfig read_case(const Value& root_value, const fs::path& base_dir,
                            const std::string& label) {
   const Table root(root_value, {"name", "simulation", "domain", "contact", "material", "pair",
-                                "wall", "particles", "output"});
+                                "wall", "particles", "random_grains", "agglomerate", "bond",
+                                "output"});
   SimulationConfig config;
   config.case_file = label;
   config.case_name = root.string_or("name", fs::path(label).stem().string());
@@ -620,6 +778,7 @@ SimulationConfig read_case(const Value& root_value, const fs::path& base_dir,
   read_pairs(root, config);
   read_walls(root, config);
   read_particles(root, base_dir, config);
+  read_bond(root, config);
   check_pairs_present(root, config);
   read_output(root, base_dir, config);
   return config;

@@ -65,6 +65,26 @@ struct BondSpec {
   int64_t a = 0, b = 0;
 };
 
+// What an [[agglomerate]] block built (host/agglomerate.h), for the run to print.
+struct AgglomerateReport {
+  int64_t first_id = 0;               // its grains have global ids first_id .. first_id+grains-1
+  int64_t grains = 0;
+  int64_t bonds = 0;
+  double coordination_number = 0.0;   // 2 bonds / grains
+  double packing_fraction = 0.0;      // N r^3 / (D/2)^3
+  double mass = 0.0;                  // kg
+  Vec3 center_of_mass{0, 0, 0};       // m
+  double inertia[3][3] = {};          // about the COM, grains' own 2/5 m r^2 included (kg m^2)
+  double principal_moments[3] = {};   // eigenvalues of `inertia`, ascending (kg m^2)
+  int64_t components = 0;             // connected components of the bond graph (1: one body)
+  Vec3 angular_velocity{0, 0, 0};     // rad/s, the same for every grain (rigid rotation)
+  double translational_energy = 0.0;  // K_v = 1/2 M |v|^2 (J)
+  double rotational_energy = 0.0;     // K_w = 1/2 w^T I w (J)
+  double largest_overlap = 0.0;       // largest grain-grain overlap after packing, over r
+  int64_t relaxation_sweeps = 0;      // overlap-removal sweeps the packing took
+  int64_t settled_grains = 0;         // rattlers moved onto the body (host/agglomerate.h)
+};
+
 struct OutputSpec {
   std::string dir = "out";
   double snapshot_every = 0.0;  // s of simulated time; 0 = only the final snapshot
@@ -91,6 +111,7 @@ struct SimulationConfig {
   ParticleSpec particles;
   BondModelSpec bond_model;
   std::vector<BondSpec> bonds;   // empty: the bond kernel never runs
+  std::vector<AgglomerateReport> agglomerates;  // one per [[agglomerate]] block, in file order
   OutputSpec output;
 
   long total_steps() const;

@@ -25,12 +25,19 @@ double effective_shear_modulus(const Material& a, const Material& b) {
 
 std::vector<PairParams> build_pair_table(const SimulationConfig& config) {
   const std::size_t n = config.materials.size();
-  std::vector<PairParams> table(n * n, PairParams{0, 0, 0, 0, 0});
+  constexpr double two_sqrt_five_sixths = 1.8257418583505538;  // 2 sqrt(5/6)
+  std::vector<PairParams> table(n * n, PairParams{0, 0, 0, 0, 0, 0, 0});
   for (const MaterialPair& pr : config.pairs) {
     const Material& a = config.materials[pr.a];
     const Material& b = config.materials[pr.b];
-    const PairParams p{effective_youngs_modulus(a, b), effective_shear_modulus(a, b),
-                       damping_ratio_from_restitution(pr.restitution), pr.friction,
+    const double e_star = effective_youngs_modulus(a, b), g_star = effective_shear_modulus(a, b);
+    const double beta = damping_ratio_from_restitution(pr.restitution);
+    const PairParams p{e_star,
+                       g_star,
+                       beta,
+                       -two_sqrt_five_sixths * beta * std::sqrt(2.0 * e_star),
+                       -two_sqrt_five_sixths * beta * std::sqrt(8.0 * g_star),
+                       pr.friction,
                        pr.rolling_friction};
     table[pr.a * n + pr.b] = p;
     table[pr.b * n + pr.a] = p;

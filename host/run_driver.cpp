@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "../kernels/device_array.h"
+#include "agglomerate.h"
 #include "atomic_file.h"
 #include "errors.h"
 #include "run_output.h"
@@ -90,6 +91,9 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
   }
   const std::string& dir = config.output.dir;
   ensure_directory(dir);
+  if (!options.quiet)
+    for (const AgglomerateReport& a : config.agglomerates)
+      std::fprintf(stderr, "%s", describe_agglomerate(a).c_str());
 
   const double setup_start = omp_get_wtime();
   Simulation sim(config);
@@ -177,6 +181,18 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
       {"gravity", vec_json(config.gravity)},
       {"snapshots", snapshots.snapshots().size()},
   };
+  for (const AgglomerateReport& a : config.agglomerates)
+    summary["agglomerates"].push_back({{"first_id", a.first_id},
+                                       {"grains", a.grains},
+                                       {"bonds", a.bonds},
+                                       {"coordination_number", a.coordination_number},
+                                       {"packing_fraction", a.packing_fraction},
+                                       {"mass", a.mass},
+                                       {"center_of_mass", vec_json(a.center_of_mass)},
+                                       {"angular_velocity", vec_json(a.angular_velocity)},
+                                       {"translational_energy", a.translational_energy},
+                                       {"rotational_energy", a.rotational_energy},
+                                       {"components", a.components}});
   write_summary(dir + "/summary.json", summary);
   if (!options.quiet)
     std::fprintf(stderr, "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s\n",

@@ -6,6 +6,7 @@
 //   S_n = 2 E* sqrt(R* d),  k_n = 4/3 E* sqrt(R* d)     (F_n,el = k_n d = 4/3 E* sqrt(R*) d^1.5)
 //   S_t = 8 G* sqrt(R* d),  k_t = S_t
 //   gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*),  gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*)
+//     (evaluated as prefactor * sqrt(m* sqrt(R* d)), prefactors in PairParams)
 //   F_n = k_n d - gamma_n v_n                              (along n, from j to i)
 //   xi += v_t dt (xi kept in the tangent plane);  F_t = -k_t xi - gamma_t v_t
 //   Coulomb: if k_t |xi| > mu |F_n|, xi is scaled to |xi| = mu |F_n| / k_t and F_t = -k_t xi.
@@ -40,13 +41,12 @@ inline Vec3 rotate_into_plane(Vec3 h, Vec3 n) {
 inline HertzMindlinResult hertz_mindlin_force(Vec3 n, double overlap, Vec3 v_rel,
                                               double r_eff, double m_eff, const PairParams& p,
                                               double dt, Vec3& shear) {
-  constexpr double two_sqrt_five_sixths = 1.8257418583505538;  // 2 sqrt(5/6)
   const double sqrt_rd = std::sqrt(r_eff * overlap);
-  const double s_n = 2.0 * p.e_star * sqrt_rd;
   const double k_n = (4.0 / 3.0) * p.e_star * sqrt_rd;
   const double k_t = 8.0 * p.g_star * sqrt_rd;
-  const double gamma_n = -two_sqrt_five_sixths * p.beta * std::sqrt(s_n * m_eff);
-  const double gamma_t = -two_sqrt_five_sixths * p.beta * std::sqrt(k_t * m_eff);
+  const double sqrt_m_rd = std::sqrt(m_eff * sqrt_rd);
+  const double gamma_n = p.damping_normal * sqrt_m_rd;
+  const double gamma_t = p.damping_tangential * sqrt_m_rd;
 
   const double v_n = dot(v_rel, n);
   const double fn = k_n * overlap - gamma_n * v_n;
