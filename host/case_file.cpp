@@ -18,6 +18,7 @@
 #include "agglomerate.h"
 #include "errors.h"
 #include "grain_generator.h"
+#include "bed_preparation.h"
 #include "particle_file.h"
 
 namespace odem {
@@ -356,7 +357,8 @@ int material_reference(const Value& v, const SimulationConfig& config) {
 
 void read_simulation(const Table& root, SimulationConfig& config) {
   const Table sim =
-      root.table("simulation", {"dt", "end_time", "steps", "gravity", "skin", "strict"});
+      root.table("simulation", {"dt", "end_time", "steps", "gravity", "skin", "strict",
+                                "stop_kinetic_energy", "stop_after"});
   config.dt = sim.get("dt").number(kPositive);
   const auto end_time = sim.find("end_time");
   const auto steps = sim.find("steps");
@@ -367,6 +369,36 @@ void read_simulation(const Table& root, SimulationConfig& config) {
   if (const auto g = sim.find("gravity")) config.gravity = g->vec3();
   config.skin = sim.number_or("skin", 0.0, kNonNegative);
   if (const auto s = sim.find("strict")) config.strict = s->boolean();
+  config.stop_kinetic_energy = sim.number_or("stop_kinetic_energy", 0.0, kNonNegative);
+  config.stop_after = sim.number_or("stop_after", 0.0, kNonNegative);
+}
+
+// [prepare]: the bed this case starts from; it is made (and cached) before the particles are read.
+void read_prepare(const Table& root, const fs::path& base_dir, SimulationConfig& config) {
+  const auto prep = root.optional_table("prepare", {"bed_case", "bed_file", "cut_height"});
+  if (!prep) return;
+  PrepareSpec& p = config.prepare;
+  p.bed_case = resolve_path(base_dir, prep->get("bed_case").string());
+  if (!fs::is_regular_file(p.bed_case)) prep->get("bed_case").fail("file not found: " + p.bed_case);
+  p.bed_file = resolve_path(base_dir, prep->get("bed_file").string());
+  p.cut_height = prep->number_or("cut_height", p.cut_height, kFinite);
+  if (!fs::is_regular_file(p.bed_file)) prepare_bed(p);
+}
+
+// [analysis]: crater metrics and figures after the run.
+void read_analysis(const Table& root, SimulationConfig& config) {
+  const auto a = root.optional_table(
+      "analysis", {"crater", "figures", "center", "surface_z", "container_radius"});
+  if (!a) return;
+  AnalysisSpec& s = config.analysis;
+  if (const auto c = a->find("crater")) s.crater = c->boolean();
+  if (const auto f = a->find("figures")) s.figures = f->boolean();
+  if (const auto c = a->find("center")) s.center = c->vec3();
+  if (s.crater) {
+    s.surface_z = a->get("surface_z").number(kFinite);
+    s.container_radius = a->get("container_radius").number(kPositive);
+  }
+  if (s.figures && !s.crater) a->get("figures").fail("needs crater = true");
 }
 
 void read_domain(const Table& root, SimulationConfig& config) {
@@ -766,7 +798,7 @@ SimulationConfig read_case(const Value& root_value, const fs::path& base_dir,
                            const std::string& label) {
   const Table root(root_value, {"name", "simulation", "domain", "contact", "material", "pair",
                                 "wall", "particles", "random_grains", "agglomerate", "bond",
-                                "output"});
+                                "output", "prepare", "analysis"});
   SimulationConfig config;
   config.case_file = label;
   config.case_name = root.string_or("name", fs::path(label).stem().string());
@@ -777,10 +809,12 @@ SimulationConfig read_case(const Value& root_value, const fs::path& base_dir,
   read_materials(root, config);
   read_pairs(root, config);
   read_walls(root, config);
+  read_prepare(root, base_dir, config);
   read_particles(root, base_dir, config);
   read_bond(root, config);
   check_pairs_present(root, config);
   read_output(root, base_dir, config);
+  read_analysis(root, config);
   return config;
 }
 

@@ -85,6 +85,22 @@ struct AgglomerateReport {
   int64_t settled_grains = 0;         // rattlers moved onto the body (host/agglomerate.h)
 };
 
+// [prepare]: a settled bed made by another case, cut flat and cached (host/bed_preparation.h).
+struct PrepareSpec {
+  std::string bed_case;   // case that pours and settles the bed ("" = nothing to prepare)
+  std::string bed_file;   // where the cut bed is cached (HDF5 snapshot); made when missing
+  double cut_height = std::numeric_limits<double>::infinity();  // remove grains with z > this
+};
+
+// [analysis]: what is computed from the final state (host/crater_analysis.h).
+struct AnalysisSpec {
+  bool crater = false;            // crater metrics into summary.json and CSV files
+  bool figures = false;           // PNG figures through host/crater_figures.py
+  Vec3 center{0, 0, 0};           // nominal impact point
+  double surface_z = 0.0;         // undisturbed bed surface height (m)
+  double container_radius = 0.0;  // bed radius (m)
+};
+
 struct OutputSpec {
   std::string dir = "out";
   double snapshot_every = 0.0;  // s of simulated time; 0 = only the final snapshot
@@ -104,6 +120,10 @@ struct SimulationConfig {
   RollingModel rolling = RollingModel::none;
   double skin = 0.0;            // m; 0 = 0.1 * largest diameter
   bool strict = false;          // dt warnings become errors
+  // Stop early once the kinetic energy is below stop_kinetic_energy (J), checked every
+  // output.track_every steps after stop_after seconds; 0 = run to the end.
+  double stop_kinetic_energy = 0.0;
+  double stop_after = 0.0;
 
   std::vector<Material> materials;
   std::vector<MaterialPair> pairs;
@@ -113,6 +133,8 @@ struct SimulationConfig {
   std::vector<BondSpec> bonds;   // empty: the bond kernel never runs
   std::vector<AgglomerateReport> agglomerates;  // one per [[agglomerate]] block, in file order
   OutputSpec output;
+  PrepareSpec prepare;
+  AnalysisSpec analysis;
 
   long total_steps() const;
   int material_index(const std::string& name) const;  // -1 if unknown

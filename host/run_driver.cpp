@@ -84,7 +84,7 @@ std::string build_info() {
   return s.str();
 }
 
-void run_case(const SimulationConfig& config, const RunOptions& options) {
+RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   for (const std::string& w : check_time_step(config)) {
     if (config.strict) throw InputError(w + " (strict mode)");
     if (!options.quiet) std::fprintf(stderr, "odem: warning: %s\n", w.c_str());
@@ -110,7 +110,12 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
 
   auto write_snapshot_now = [&]() {
     const BondState bonds = sim.download_bonds();
-    snapshots.write(sim.download(), sim.time(), sim.step(), &bonds);
+    return snapshots.write(sim.download(), sim.time(), sim.step(), &bonds).file;
+  };
+  // The early stop of [simulation] stop_kinetic_energy: the system has come to rest.
+  auto at_rest = [&]() {
+    return config.stop_kinetic_energy > 0.0 && sim.time() >= config.stop_after &&
+           sim.kinetic_energy().total_kinetic() < config.stop_kinetic_energy;
   };
   auto write_events = [&](long step) {
     if (step % track_period == 0) {
@@ -139,8 +144,9 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
     stepping_seconds += omp_get_wtime() - t0;
     write_events(sim.step());
     progress.update(sim.step(), sim.time());
+    if (sim.step() % track_period == 0 && at_rest()) break;
   }
-  write_snapshot_now();
+  const std::string final_snapshot = write_snapshot_now();
   series.flush();
   if (timeseries) timeseries->flush();
 
@@ -193,11 +199,13 @@ void run_case(const SimulationConfig& config, const RunOptions& options) {
                                        {"translational_energy", a.translational_energy},
                                        {"rotational_energy", a.rotational_energy},
                                        {"components", a.components}});
+  summary["stopped_at_rest"] = sim.step() < total;
   write_summary(dir + "/summary.json", summary);
   if (!options.quiet)
     std::fprintf(stderr, "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s\n",
                  sim.step(), config.particles.size(), stepping_seconds,
                  summary["particle_steps_per_second"].get<double>(), dir.c_str());
+  return {dir + "/" + final_snapshot, summary};
 }
 
 }  // namespace odem

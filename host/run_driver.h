@@ -1,6 +1,7 @@
 // `odem run`: one case from start to end with its outputs (snapshots + XDMF, timeseries.csv,
 // summary.json) and a progress line on a terminal.
 #pragma once
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "config.h"
@@ -11,8 +12,13 @@ struct RunOptions {
   bool quiet = false;  // no progress line, no warnings on stderr
 };
 
+struct RunResult {
+  std::string final_snapshot;  // path of the last snapshot written
+  nlohmann::json summary;      // what summary.json holds
+};
+
 // Runs the case; throws InputError / RunError / OutputError (see errors.h).
-void run_case(const SimulationConfig& config, const RunOptions& options);
+RunResult run_case(const SimulationConfig& config, const RunOptions& options);
 
 // Build options, offload target and devices seen, as printed by `odem info`.
 std::string build_info();
