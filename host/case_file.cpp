@@ -769,7 +769,8 @@ void check_pairs_present(const Table& root, const SimulationConfig& config) {
 
 void read_output(const Table& root, const fs::path& base_dir, SimulationConfig& config) {
   const auto out = root.optional_table(
-      "output", {"dir", "snapshot_every", "track", "track_every", "progress_every"});
+      "output",
+      {"dir", "snapshot_every", "track", "track_every", "progress_every", "checkpoint_every"});
   OutputSpec& o = config.output;
   if (!out) {
     o.dir = resolve_path(base_dir, o.dir);
@@ -781,6 +782,7 @@ void read_output(const Table& root, const fs::path& base_dir, SimulationConfig& 
   o.snapshot_every = out->number_or("snapshot_every", o.snapshot_every, kNonNegative);
   if (const auto every = out->find("track_every")) o.track_every = every->integer(1);
   o.progress_every = out->number_or("progress_every", o.progress_every, kPositive);
+  o.checkpoint_every = out->number_or("checkpoint_every", o.checkpoint_every, kNonNegative);
   if (const auto track = out->find("track")) {
     const int64_t n = static_cast<int64_t>(config.particles.size());
     for (const Value& id : track->elements()) {

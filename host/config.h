@@ -107,6 +107,7 @@ struct OutputSpec {
   std::vector<int64_t> track;   // global ids written to timeseries.csv
   long track_every = 100;       // steps
   double progress_every = 1.0;  // s of wall time between progress lines on a TTY
+  double checkpoint_every = 0.0;  // s of simulated time between checkpoints; 0 = only on a signal
 };
 
 struct SimulationConfig {

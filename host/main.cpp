@@ -1,7 +1,9 @@
 // The odem command line:
 //   odem run CASE.toml [--out DIR] [--set key.path=value]... [--strict] [--device host|N] [--quiet]
+//            [--resume]
 //   odem info
-// Exit codes: 0 ok, 1 internal error, 2 bad input, 3 a run guard stopped the run, 4 output failed.
+// Exit codes: 0 ok, 1 internal error, 2 bad input, 3 a run guard stopped the run, 4 output failed,
+// 130 interrupted (SIGINT/SIGTERM; a checkpoint was written, continue with --resume).
 #include <omp.h>
 
 #include <cstdio>
@@ -18,7 +20,7 @@ namespace {
 
 const char* kUsage =
     "usage: odem run CASE.toml [--out DIR] [--set key.path=value]... [--strict]\n"
-    "                          [--device host|N] [--quiet]\n"
+    "                          [--device host|N] [--quiet] [--resume]\n"
     "       odem info\n"
     "       odem --help | --version\n";
 
@@ -73,6 +75,7 @@ int run_command(int argc, char** argv) {
     else if (a == "--device") device = value("--device");
     else if (a == "--strict") strict = true;
     else if (a == "--quiet") options.quiet = true;
+    else if (a == "--resume") options.resume = true;
     else throw odem::InputError("unknown option '" + a + "'\n" + kUsage);
   }
   if (!device.empty()) select_device(device);
@@ -109,6 +112,9 @@ int main(int argc, char** argv) {
   } catch (const odem::RunError& e) {
     std::fprintf(stderr, "odem: run stopped: %s\n", e.what());
     return 3;
+  } catch (const odem::Interrupted& e) {
+    std::fprintf(stderr, "odem: %s\n", e.what());
+    return 130;
   } catch (const odem::OutputError& e) {
     std::fprintf(stderr, "odem: output error: %s\n", e.what());
     return 4;

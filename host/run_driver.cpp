@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
+#include <filesystem>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -67,6 +69,28 @@ class ProgressLine {
 
 nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void remember_signal(int s) { g_signal = s; }
+
+// Catches SIGINT and SIGTERM while a run is stepping (restores the previous handlers after).
+class SignalGuard {
+ public:
+  SignalGuard() {
+    g_signal = 0;
+    old_int_ = std::signal(SIGINT, remember_signal);
+    old_term_ = std::signal(SIGTERM, remember_signal);
+  }
+  ~SignalGuard() {
+    std::signal(SIGINT, old_int_);
+    std::signal(SIGTERM, old_term_);
+  }
+  int caught() const { return g_signal; }
+
+ private:
+  void (*old_int_)(int);
+  void (*old_term_)(int);
+};
+
 }  // namespace
 
 std::string build_info() {
@@ -97,15 +121,26 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
 
   const double setup_start = omp_get_wtime();
   Simulation sim(config);
+  const std::string checkpoint = dir + "/checkpoint.h5";
+  const bool resuming = options.resume && std::filesystem::exists(checkpoint);
+  if (resuming) {
+    sim.load_checkpoint(checkpoint);
+    if (!options.quiet)
+      std::fprintf(stderr, "odem: resuming from %s at step %ld\n", checkpoint.c_str(), sim.step());
+  }
+  const long resume_step = resuming ? sim.step() : -1;
   const double setup_seconds = omp_get_wtime() - setup_start;
 
   const long total = config.total_steps();
   const long snapshot_period = period_in_steps(config.output.snapshot_every, config.dt);
   const long track_period = config.output.track_every;
+  const long checkpoint_period = period_in_steps(config.output.checkpoint_every, config.dt);
   SnapshotSeries snapshots(dir);
-  SeriesWriter series(dir);
+  if (resuming) snapshots.adopt_existing(resume_step, config.dt, config.particles.size());
+  SeriesWriter series(dir, resume_step);
   std::unique_ptr<TimeseriesWriter> timeseries;
-  if (!config.output.track.empty()) timeseries = std::make_unique<TimeseriesWriter>(dir);
+  if (!config.output.track.empty())
+    timeseries = std::make_unique<TimeseriesWriter>(dir, resume_step);
   const double bonds_total = static_cast<double>(sim.bond_count());
 
   auto write_snapshot_now = [&]() {
@@ -133,9 +168,12 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   ProgressLine progress(!options.quiet, config.output.progress_every, total,
                         config.particles.size());
   double stepping_seconds = 0.0;
-  write_events(0);
+  const SignalGuard signals;
+  if (!resuming) write_events(0);
   while (sim.step() < total) {
     long next = total;
+    if (checkpoint_period > 0)
+      next = std::min(next, (sim.step() / checkpoint_period + 1) * checkpoint_period);
     if (snapshot_period > 0) next = std::min(next, (sim.step() / snapshot_period + 1) * snapshot_period);
     next = std::min(next, (sim.step() / track_period + 1) * track_period);
     const long chunk = std::min(next - sim.step(), 1000L);
@@ -145,6 +183,15 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
     write_events(sim.step());
     progress.update(sim.step(), sim.time());
     if (sim.step() % track_period == 0 && at_rest()) break;
+    if (signals.caught()) {
+      sim.save_checkpoint(checkpoint);
+      series.flush();
+      throw Interrupted("interrupted by signal " + std::to_string(signals.caught()) +
+                        " at step " + std::to_string(sim.step()) + "; checkpoint written to " +
+                        checkpoint + " (continue with --resume)");
+    }
+    if (checkpoint_period > 0 && sim.step() % checkpoint_period == 0 && sim.step() < total)
+      sim.save_checkpoint(checkpoint);
   }
   const std::string final_snapshot = write_snapshot_now();
   series.flush();

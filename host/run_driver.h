@@ -2,6 +2,7 @@
 // summary.json) and a progress line on a terminal.
 #pragma once
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "config.h"
@@ -9,7 +10,13 @@
 namespace odem {
 
 struct RunOptions {
-  bool quiet = false;  // no progress line, no warnings on stderr
+  bool quiet = false;   // no progress line, no warnings on stderr
+  bool resume = false;  // continue from <output dir>/checkpoint.h5 if it is there
+};
+
+// SIGINT / SIGTERM: the run finishes its step, writes a checkpoint and stops (exit code 130).
+struct Interrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 struct RunResult {

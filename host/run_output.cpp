@@ -5,6 +5,7 @@
 #include <cinttypes>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <utility>
 
 #include "atomic_file.h"
@@ -20,13 +21,21 @@ std::string join(const std::string& dir, const std::string& name) {
 
 }  // namespace
 
-CsvWriter::CsvWriter(const std::string& dir, const std::string& name, const std::string& header)
+CsvWriter::CsvWriter(const std::string& dir, const std::string& name, const std::string& header,
+                     long resume_step)
     : path_(join(dir, name)), file_(nullptr, std::fclose) {
   ensure_directory(dir);
-  file_.reset(std::fopen(path_.c_str(), "w"));
+  std::string kept = header + "\n";
+  if (resume_step >= 0) {
+    std::ifstream old(path_);
+    std::string line;
+    std::getline(old, line);  // header
+    while (std::getline(old, line))
+      if (!line.empty() && std::stol(line) <= resume_step) kept += line + "\n";
+  }
+  write_file_atomically(path_, kept);
+  file_.reset(std::fopen(path_.c_str(), "a"));
   if (!file_) throw OutputError("cannot open " + path_ + ": " + std::strerror(errno));
-  std::fprintf(file_.get(), "%s\n", header.c_str());
-  flush();
 }
 
 void CsvWriter::row(long step, const std::vector<double>& values) {
@@ -59,6 +68,20 @@ void write_summary(const std::string& path, const nlohmann::json& summary) {
 }
 
 SnapshotSeries::SnapshotSeries(std::string dir) : dir_(std::move(dir)) { ensure_directory(dir_); }
+
+void SnapshotSeries::adopt_existing(long max_step, double dt, std::size_t particles) {
+  std::vector<SnapshotInfo> found;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+    const std::string name = entry.path().filename().string();
+    long step = -1;
+    if (std::sscanf(name.c_str(), "snapshot_%ld.h5", &step) != 1 || name != file_name(step))
+      continue;
+    if (step <= max_step) found.push_back({name, step * dt, step, particles});
+  }
+  std::sort(found.begin(), found.end(),
+            [](const SnapshotInfo& a, const SnapshotInfo& b) { return a.step < b.step; });
+  snapshots_ = found;
+}
 
 std::string SnapshotSeries::file_name(long step) {
   char name[40];

@@ -20,8 +20,11 @@ namespace odem {
 // the checkpoint's step).
 class CsvWriter {
  public:
-  // Creates `dir` if needed and starts <dir>/<name> (truncating it) with `header`.
-  CsvWriter(const std::string& dir, const std::string& name, const std::string& header);
+  // Creates `dir` if needed and starts <dir>/<name> (truncating it) with `header`. With
+  // resume_step >= 0 it keeps the rows of an existing file up to that step and appends after them
+  // (a run resumed from a checkpoint).
+  CsvWriter(const std::string& dir, const std::string& name, const std::string& header,
+            long resume_step = -1);
   // One row: an integer step, then the values with 17 significant digits (they read back bitwise).
   void row(long step, const std::vector<double>& values);
   // Pushes buffered rows to the operating system. Throws OutputError.
@@ -38,7 +41,8 @@ class TimeseriesWriter {
  public:
   static constexpr const char* kHeader =
       "step,t,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz";
-  explicit TimeseriesWriter(const std::string& dir) : csv_(dir, "timeseries.csv", kHeader) {}
+  explicit TimeseriesWriter(const std::string& dir, long resume_step = -1)
+      : csv_(dir, "timeseries.csv", kHeader, resume_step) {}
   void append(long step, double t, const ParticleState& tracked);
   void flush() { csv_.flush(); }
   const std::string& path() const { return csv_.path(); }
@@ -53,7 +57,8 @@ class SeriesWriter {
   static constexpr const char* kHeader =
       "step,t,kinetic_translational,kinetic_rotational,contacts,wall_contacts,broken_bonds,"
       "broken_bonds_percent";
-  explicit SeriesWriter(const std::string& dir) : csv_(dir, "series.csv", kHeader) {}
+  explicit SeriesWriter(const std::string& dir, long resume_step = -1)
+      : csv_(dir, "series.csv", kHeader, resume_step) {}
   void append(long step, const std::vector<double>& values) { csv_.row(step, values); }
   void flush() { csv_.flush(); }
 
@@ -73,6 +78,9 @@ class SnapshotSeries {
   // Writes the snapshot of `step` and the index. Writing the same step again replaces its entry.
   const SnapshotInfo& write(const ParticleState& state, double time, long step,
                             const BondState* bonds = nullptr);
+
+  // Takes over the snapshots of an interrupted run up to `max_step` (time = step * dt).
+  void adopt_existing(long max_step, double dt, std::size_t particles);
 
   static std::string file_name(long step);  // "snapshot_000000042.h5"
   const std::string& dir() const { return dir_; }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <type_traits>
 
 #include "../kernels/bonds.h"
 #include "../kernels/cell_sort.h"
@@ -18,6 +19,7 @@
 #include "../kernels/tracked_particles.h"
 #include "errors.h"
 #include "materials.h"
+#include "snapshot.h"
 
 namespace odem {
 
@@ -42,6 +44,11 @@ class PartnerShares {
             f_[4].data(), f_[5].data(), touching_.data()};
   }
   const uint8_t* touching() const { return touching_.data(); }
+  template <class F>
+  void for_each_array(F&& f) {
+    for (int k = 0; k < 6; ++k) f("shares." + std::to_string(k), f_[k]);
+    f("shares.touching", touching_);
+  }
   std::size_t bytes() const {
     std::size_t b = touching_.bytes();
     for (auto& a : f_) b += a.bytes();
@@ -82,6 +89,11 @@ class WallHistory {
     permute_segments(touching_, scratch_t_, order);
   }
   const uint8_t* touching() const { return touching_.data(); }
+  template <class F>
+  void for_each_array(F&& f) {
+    for (int k = 0; k < 6; ++k) f("walls.history." + std::to_string(k), f_[k]);
+    f("walls.touching", touching_);
+  }
   std::size_t bytes() const {
     std::size_t b = touching_.bytes() + scratch_d_.bytes() + scratch_t_.bytes();
     for (auto& a : f_) b += a.bytes();
@@ -329,6 +341,66 @@ struct Simulation::Impl {
     }
   }
 
+  // Every device array that a continued run depends on, by name (checkpoints). Scratch arrays
+  // and the set-up tables (materials, walls, bond lists by id) are rebuilt from the case.
+  template <class F>
+  void for_each_state_array(F&& f) {
+    particles.for_each_array(f);
+    neighbors.for_each_array(f);
+    shares.for_each_array(f);
+    wall_history.for_each_array(f);
+    bonds.for_each_array(f);
+    f("index_of_gid", index_of_gid);
+    f("bond_of_slot", bond_of_slot);
+  }
+
+  void save_checkpoint(const std::string& path) {
+    CheckpointData data;
+    data.integers = {{"step", step},
+                     {"particles", particles.size()},
+                     {"bonds", bonds.size()},
+                     {"walls", static_cast<int64_t>(walls.size())},
+                     {"rebuilds", counters.rebuilds},
+                     {"broken_bonds", counters.broken_bonds}};
+    for_each_state_array([&](const std::string& name, auto& array) {
+      std::vector<uint8_t>& blob = data.blobs[name];
+      blob.resize(array.size() * sizeof(*array.data()));
+      array.download(reinterpret_cast<std::remove_reference_t<decltype(*array.data())>*>(blob.data()),
+                     array.size());
+    });
+    write_checkpoint_file(path, data);
+  }
+
+  void load_checkpoint(const std::string& path) {
+    std::vector<std::string> names;
+    for_each_state_array([&](const std::string& name, auto&) { names.push_back(name); });
+    const CheckpointData data = read_checkpoint_file(
+        path, {"step", "particles", "bonds", "walls", "rebuilds", "broken_bonds"}, names);
+    auto expect = [&](const char* what, int64_t here) {
+      if (data.integers.at(what) != here)
+        throw InputError("checkpoint " + path + " has " + std::to_string(data.integers.at(what)) +
+                         " " + what + ", the case has " + std::to_string(here) +
+                         ": it belongs to another case");
+    };
+    expect("particles", particles.size());
+    expect("bonds", bonds.size());
+    expect("walls", static_cast<int64_t>(walls.size()));
+    for_each_state_array([&](const std::string& name, auto& array) {
+      using T = std::remove_reference_t<decltype(*array.data())>;
+      const std::vector<uint8_t>& blob = data.blobs.at(name);
+      if (blob.size() % sizeof(T) != 0)
+        throw InputError("checkpoint " + path + ": array '" + name + "' has a broken length");
+      array.resize(blob.size() / sizeof(T));
+      array.upload(reinterpret_cast<const T*>(blob.data()), array.size());
+    });
+    particles.adopt_sizes();
+    neighbors.adopt_sizes();
+    step = data.integers.at("step");
+    counters.rebuilds = data.integers.at("rebuilds");
+    counters.broken_bonds = data.integers.at("broken_bonds");
+    counters.pairs = neighbors.pairs();
+  }
+
   void advance(long steps) {
     const double half_skin2 = 0.25 * skin * skin;
     for (long k = 0; k < steps; ++k) {
@@ -420,6 +492,8 @@ const SimulationConfig& Simulation::config() const { return impl_->cfg; }
 ParticleState Simulation::download() const { return impl_->download(); }
 const RunCounters& Simulation::counters() const { return impl_->counters; }
 void Simulation::request_rebuild() { impl_->rebuild_requested = true; }
+void Simulation::save_checkpoint(const std::string& path) const { impl_->save_checkpoint(path); }
+void Simulation::load_checkpoint(const std::string& path) { impl_->load_checkpoint(path); }
 
 EnergyReport Simulation::kinetic_energy() const {
   const KineticEnergy e = odem::kinetic_energy(impl_->particles.view());

@@ -58,6 +58,12 @@ class Simulation {
   BondState download_bonds() const;       // in the order of config().bonds
   std::size_t device_bytes() const;       // memory held on the execution device
 
+  // The complete state (particles in storage order, neighbour list, contact and bond history,
+  // step): a run continued from it is bitwise identical to one that never stopped. The
+  // checkpoint must come from the same case (the constructor's config); throws InputError.
+  void save_checkpoint(const std::string& path) const;
+  void load_checkpoint(const std::string& path);
+
   // Force a neighbour rebuild (and re-sort) at the next step, e.g. to test history carry-over.
   void request_rebuild();
 

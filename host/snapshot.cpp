@@ -22,6 +22,7 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double) && std::is_standard_layout_v<Ve
 namespace {
 
 constexpr const char* kFormat = "odem-snapshot";
+constexpr const char* kCheckpointFormat = "odem-checkpoint";
 constexpr int32_t kVersion = 1;
 
 // Owns an HDF5 identifier and closes it with the matching H5*close function.
@@ -88,6 +89,12 @@ template <>
 struct Hdf5Type<int32_t> {
   static hid_t memory() { return H5T_NATIVE_INT32; }
   static hid_t file() { return H5T_STD_I32LE; }
+  static constexpr H5T_class_t type_class = H5T_INTEGER;
+};
+template <>
+struct Hdf5Type<uint8_t> {
+  static hid_t memory() { return H5T_NATIVE_UINT8; }
+  static hid_t file() { return H5T_STD_U8LE; }
   static constexpr H5T_class_t type_class = H5T_INTEGER;
 };
 template <>
@@ -298,6 +305,16 @@ class SnapshotReader {
     read_dataset(name, Hdf5Type<double>::memory(), Hdf5Type<double>::type_class, 3, values);
   }
 
+  // A byte array of any length (checkpoint blobs: not tied to the group's row count).
+  void bytes(const char* name, std::vector<uint8_t>& values) {
+    const std::string first = first_dataset_;
+    const std::size_t rows = particles_;
+    first_dataset_.clear();
+    read_dataset(name, Hdf5Type<uint8_t>::memory(), H5T_INTEGER, 1, values);
+    first_dataset_ = first;
+    particles_ = rows;
+  }
+
  private:
   [[noreturn]] void fail(const std::string& problem) const {
     throw InputError("snapshot " + path_ + ": " + problem);
@@ -436,6 +453,40 @@ ParticleState read_snapshot(const std::string& path, double* time, long* step) {
   if (time) *time = snapshot_time;
   if (step) *step = static_cast<long>(snapshot_step);
   return state;
+}
+
+void write_checkpoint_file(const std::string& path, const CheckpointData& data) {
+  QuietHdf5 quiet;
+  std::size_t bytes = 64 << 10;
+  for (const auto& [name, blob] : data.blobs) bytes += blob.size() + 1024;
+  SnapshotWriter out(path, bytes);
+  out.string_attribute("format", kCheckpointFormat);
+  out.attribute<int32_t>("version", kVersion);
+  for (const auto& [name, value] : data.integers) out.attribute<int64_t>(name.c_str(), value);
+  out.begin_group("state");
+  for (const auto& [name, blob] : data.blobs) out.column(name.c_str(), blob);
+  out.end_group();
+  write_file_atomically(path, out.finish());
+}
+
+CheckpointData read_checkpoint_file(const std::string& path,
+                                    const std::vector<std::string>& integer_names,
+                                    const std::vector<std::string>& blob_names) {
+  QuietHdf5 quiet;
+  SnapshotReader in(path);
+  const std::string format = in.string_attribute("format");
+  if (format != kCheckpointFormat)
+    throw InputError("checkpoint " + path + ": attribute 'format' is '" + format +
+                     "', expected '" + kCheckpointFormat + "'");
+  const int32_t version = in.attribute<int32_t>("version");
+  if (version != kVersion)
+    throw InputError("checkpoint " + path + ": unsupported version " + std::to_string(version));
+  CheckpointData data;
+  for (const std::string& name : integer_names)
+    data.integers[name] = in.attribute<int64_t>(name.c_str());
+  in.open_group("state");
+  for (const std::string& name : blob_names) in.bytes(name.c_str(), data.blobs[name]);
+  return data;
 }
 
 void write_xdmf(const std::string& path, const std::vector<SnapshotInfo>& snapshots) {

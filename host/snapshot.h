@@ -14,6 +14,8 @@
 //   /bonds/a, /bonds/b           int64  [M]  global ids of the bonded particles (only with bonds)
 //   /bonds/broken_step           int64  [M]  step at which the bond broke, -1 while intact
 #pragma once
+#include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,18 @@ BondState read_snapshot_bonds(const std::string& path);
 
 // Reads a snapshot written by write_snapshot. Throws InputError naming the file and what is wrong.
 ParticleState read_snapshot(const std::string& path, double* time = nullptr, long* step = nullptr);
+
+// A checkpoint file: integer attributes and named byte arrays (the raw device arrays of a
+// Simulation, host/simulation.h), format "odem-checkpoint". Written atomically.
+struct CheckpointData {
+  std::map<std::string, int64_t> integers;
+  std::map<std::string, std::vector<uint8_t>> blobs;
+};
+void write_checkpoint_file(const std::string& path, const CheckpointData& data);
+// Reads the named attributes and blobs; a missing one, a wrong format or version: InputError.
+CheckpointData read_checkpoint_file(const std::string& path,
+                                    const std::vector<std::string>& integer_names,
+                                    const std::vector<std::string>& blob_names);
 
 // Writes the XDMF time series that points at the snapshot files (atomically).
 void write_xdmf(const std::string& path, const std::vector<SnapshotInfo>& snapshots);

@@ -22,6 +22,7 @@
 // |K_n (L - L0)| with `tension_only = false`.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "device_array.h"
@@ -204,6 +205,15 @@ class BondArrays {
     v.broken = broken_.data();
     v.broken_step = broken_step_.data();
     return v;
+  }
+  // The state that changes during a run (checkpoints): springs, broken flags, storage indices.
+  template <class F>
+  void for_each_array(F&& f) {
+    for (int k = 2; k < 11; ++k) f("bonds." + std::to_string(k), d_[k]);
+    f("bonds.broken", broken_);
+    f("bonds.broken_step", broken_step_);
+    f("bonds.i", i_);
+    f("bonds.j", j_);
   }
   const int32_t* by_gid_start() const { return by_gid_start_.data(); }
   const int32_t* by_gid_entry() const { return by_gid_entry_.data(); }

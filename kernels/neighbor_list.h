@@ -11,6 +11,7 @@
 // particle in a fixed order. No atomics, and the result does not depend on thread count or device.
 #pragma once
 #include <cstdint>
+#include <string>
 
 #include "cell_sort.h"
 #include "device_array.h"
@@ -41,6 +42,10 @@ class PairHistory {
   }
   DeviceArray<double>& field(int k) { return f_[k]; }
   void swap(PairHistory& o) { for (int k = 0; k < kFields; ++k) f_[k].swap(o.f_[k]); }
+  template <class F>
+  void for_each_array(const std::string& prefix, F&& f) {
+    for (int k = 0; k < kFields; ++k) f(prefix + std::to_string(k), f_[k]);
+  }
   std::size_t bytes() const {
     std::size_t b = 0;
     for (auto& a : f_) b += a.bytes();
@@ -123,6 +128,16 @@ class NeighborList {
     return {start_.data(), partner_.data(), rev_start_.data(), rev_slot_.data()};
   }
   PairHistory& history() { return history_; }
+  // The list and its history (checkpoints); adopt_sizes() after they were replaced.
+  template <class F>
+  void for_each_array(F&& f) {
+    f("neighbors.start", start_);
+    f("neighbors.partner", partner_);
+    f("neighbors.rev_start", rev_start_);
+    f("neighbors.rev_slot", rev_slot_);
+    history_.for_each_array("neighbors.history.", f);
+  }
+  void adopt_sizes() { pairs_ = static_cast<long>(partner_.size()); }
   long pairs() const { return pairs_; }
   std::size_t bytes() const {
     return start_.bytes() + partner_.bytes() + rev_start_.bytes() + rev_slot_.bytes() +

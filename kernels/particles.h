@@ -5,6 +5,7 @@
 // each particle. The host only ever sees the state through download() in output/diagnostics.
 #pragma once
 #include <cstdint>
+#include <string>
 
 #include "device_array.h"
 #include "vec3.h"
@@ -76,6 +77,16 @@ class ParticleArrays {
   DeviceArray<int32_t>& material() { return material_; }
   DeviceArray<int32_t>& flags() { return flags_; }
   DeviceArray<int64_t>& gid() { return gid_; }
+  // Every array with a stable name (checkpoints): f(name, array).
+  template <class F>
+  void for_each_array(F&& f) {
+    for (int k = 0; k < kDoubleFields; ++k) f("particles." + std::to_string(k), doubles_[k]);
+    f("particles.material", material_);
+    f("particles.flags", flags_);
+    f("particles.gid", gid_);
+  }
+  // After arrays were replaced (checkpoint): the particle count follows their size.
+  void adopt_sizes() { n_ = static_cast<int>(gid_.size()); }
   std::size_t bytes() const {
     std::size_t b = material_.bytes() + flags_.bytes() + gid_.bytes();
     for (auto& a : doubles_) b += a.bytes();

@@ -1,0 +1,113 @@
+// `odem run --resume` end to end: a run interrupted (by SIGTERM at an arbitrary moment, or by
+// ending early after a periodic checkpoint) and resumed ends in the same final state, bit for
+// bit, as a run that was never interrupted; series.csv holds each step once.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "host/particle_state.h"
+#include "host/snapshot.h"
+#include "physics_helpers.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kCase = std::string(ODEM_SOURCE_DIR) + "/tests/data/cases/agreement.toml";
+
+// Starts `odem run` with the arguments; returns its pid.
+pid_t start_odem(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv{const_cast<char*>(ODEM_BINARY), const_cast<char*>("run"),
+                            const_cast<char*>(kCase.c_str())};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(const_cast<char*>("--quiet"));
+    argv.push_back(nullptr);
+    execv(ODEM_BINARY, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_exit_code(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+int run_odem(const std::vector<std::string>& args) { return wait_exit_code(start_odem(args)); }
+
+std::string temp_dir(const std::string& tag) {
+  const fs::path d = fs::temp_directory_path() / ("odem_resume_" + tag + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  return d.string();
+}
+
+odem::ParticleState final_state(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind("snapshot_", 0) == 0) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return odem::read_snapshot(files.back());
+}
+
+std::vector<long> series_steps(const std::string& dir) {
+  std::ifstream in(dir + "/series.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<long> steps;
+  while (std::getline(in, line)) steps.push_back(std::stol(line));
+  return steps;
+}
+
+class Resume : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    straight_ = temp_dir("straight");
+    ASSERT_EQ(run_odem({"--out", straight_, "--set", "simulation.steps=20000"}), 0);
+  }
+  void TearDown() override { fs::remove_all(straight_); }
+  std::string straight_;
+};
+
+TEST_F(Resume, AfterPeriodicCheckpointMatchesStraightRun) {
+  const std::string dir = temp_dir("periodic");
+  // Stops at step 12000 with the checkpoint of step 10000 (every 5e-3 s = 10000 steps).
+  ASSERT_EQ(run_odem({"--out", dir, "--set", "simulation.steps=12000", "--set",
+                      "output.checkpoint_every=5e-3"}),
+            0);
+  ASSERT_TRUE(fs::exists(dir + "/checkpoint.h5"));
+  ASSERT_EQ(run_odem({"--out", dir, "--set", "simulation.steps=20000", "--resume"}), 0);
+  EXPECT_TRUE(odem::test::bitwise_equal(final_state(straight_), final_state(dir)));
+  EXPECT_EQ(series_steps(dir), series_steps(straight_));
+  fs::remove_all(dir);
+}
+
+TEST_F(Resume, AfterSigtermMatchesStraightRun) {
+  const std::string long_straight = temp_dir("long_straight");
+  ASSERT_EQ(run_odem({"--out", long_straight, "--set", "simulation.steps=80000"}), 0);
+  const std::string dir = temp_dir("signal");
+  const pid_t pid = start_odem({"--out", dir, "--set", "simulation.steps=80000"});
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGTERM);
+  const int code = wait_exit_code(pid);
+  if (code == 0) GTEST_SKIP() << "the run finished before the signal arrived";
+  ASSERT_EQ(code, 130);
+  ASSERT_TRUE(fs::exists(dir + "/checkpoint.h5"));
+  ASSERT_EQ(run_odem({"--out", dir, "--set", "simulation.steps=80000", "--resume"}), 0);
+  EXPECT_TRUE(odem::test::bitwise_equal(final_state(long_straight), final_state(dir)));
+  EXPECT_EQ(series_steps(dir), series_steps(long_straight));
+  fs::remove_all(dir);
+  fs::remove_all(long_straight);
+}
+
+}  // namespace
