@@ -17,7 +17,9 @@ def final_state(run_dir):
     path = sorted(glob.glob(f"{run_dir}/snapshot_*.h5"))[-1]
     with h5py.File(path, "r") as f:
         p = f["particles"]
-        return {k: p[k][()] for k in ("id", "position", "velocity", "angular_velocity", "radius")}
+        state = {k: p[k][()] for k in ("id", "position", "velocity", "angular_velocity", "radius")}
+        state["broken_step"] = f["bonds/broken_step"][()] if "bonds" in f else np.zeros(0)
+        return state
 
 
 def main(a_dir, b_dir):
@@ -25,6 +27,11 @@ def main(a_dir, b_dir):
     if not np.array_equal(a["id"], b["id"]):
         print("compare: particle ids differ")
         return 1
+    if not np.array_equal(a["broken_step"], b["broken_step"]):
+        print("compare: the bonds broke at different steps")
+        return 1
+    print(f"compare: bonds: {np.count_nonzero(a['broken_step'] >= 0)} of {len(a['broken_step'])} "
+          "broke, at the same steps in both")
     scale_x = a["radius"][:, None]
     scale_v = max(np.abs(a["velocity"]).max(), 1e-300)
     scale_w = max(np.abs(a["angular_velocity"]).max(), 1e-300)
