@@ -75,7 +75,8 @@ add_library(odem_core OBJECT ${ODEM_HOST_SOURCES})
 target_include_directories(odem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(odem_core PUBLIC odem_options Eigen3::Eigen tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json ${HDF5_LIBRARIES})
-target_compile_definitions(odem_core PUBLIC ${HDF5_DEFINITIONS})
+target_compile_definitions(odem_core PUBLIC ${HDF5_DEFINITIONS}
+                           ODEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_executable(odem host/main.cpp)
 target_link_libraries(odem PRIVATE odem_core)

@@ -395,7 +395,7 @@ void read_analysis(const Table& root, SimulationConfig& config) {
   if (const auto f = a->find("figures")) s.figures = f->boolean();
   if (const auto c = a->find("center")) s.center = c->vec3();
   if (s.crater) {
-    s.surface_z = a->get("surface_z").number(kFinite);
+    s.surface_z = a->number_or("surface_z", s.surface_z, kFinite);
     s.container_radius = a->get("container_radius").number(kPositive);
   }
   if (s.figures && !s.crater) a->get("figures").fail("needs crater = true");

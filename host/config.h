@@ -97,7 +97,8 @@ struct AnalysisSpec {
   bool crater = false;            // crater metrics into summary.json and CSV files
   bool figures = false;           // PNG figures through host/crater_figures.py
   Vec3 center{0, 0, 0};           // nominal impact point
-  double surface_z = 0.0;         // undisturbed bed surface height (m)
+  double surface_z = std::numeric_limits<double>::quiet_NaN();  // undisturbed bed surface (m);
+                                  // NaN = measured on the bed at the start of the run
   double container_radius = 0.0;  // bed radius (m)
 };
 

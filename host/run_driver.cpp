@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <csignal>
 #include <filesystem>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include "../kernels/device_array.h"
 #include "agglomerate.h"
 #include "atomic_file.h"
+#include "crater_analysis.h"
 #include "errors.h"
 #include "run_output.h"
 #include "simulation.h"
@@ -68,6 +70,53 @@ class ProgressLine {
 };
 
 nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+// What was dropped, for the campaign tables: speed, h = V^2 / (2 g), K_w/K_v, bond strength.
+nlohmann::json impact_json(const SimulationConfig& c) {
+  nlohmann::json j = nlohmann::json::object();
+  if (c.agglomerates.empty()) return j;
+  const AgglomerateReport& a = c.agglomerates.front();
+  const double speed = std::sqrt(2.0 * a.translational_energy / a.mass);
+  const double g = norm(c.gravity);
+  j["speed"] = speed;
+  if (g > 0) j["drop_height"] = speed * speed / (2.0 * g);
+  j["spin_energy_ratio"] = a.translational_energy > 0 ? a.rotational_energy / a.translational_energy : 0.0;
+  j["angular_velocity"] = vec_json(a.angular_velocity);
+  j["tensile_strength"] = c.bond_model.tensile_strength;
+  j["shear_strength"] = c.bond_model.shear_strength;
+  return j;
+}
+
+// [analysis]: crater metrics of the final state into summary["crater"] and <dir>/crater/.
+void analyse(const SimulationConfig& c, const ParticleState& before, const ParticleState& after,
+             const BondState& bonds, nlohmann::json& summary, bool quiet) {
+  CraterAnalysisSpec spec;
+  spec.center = c.analysis.center;
+  spec.container_radius = c.analysis.container_radius;
+  spec.surface_z = std::isnan(c.analysis.surface_z) ? free_surface_height(before, spec)
+                                                    : c.analysis.surface_z;
+  const CraterMetrics m = analyse_crater(after, bonds, spec, &before);
+  write_crater_outputs(c.output.dir + "/crater", m, topography(after, spec, true),
+                       topography(after, spec, false));
+  summary["crater"] = to_json(m);
+  if (!quiet)
+    std::fprintf(stderr,
+                 "odem: crater: D_c = %.4g m (%s), depth %.3g m, rim %.3g m, penetration %.3g m, "
+                 "broken bonds %.1f %%, %lld fragments\n",
+                 m.diameter, m.diameter_method.c_str(), m.depth, m.rim_height, m.penetration_depth,
+                 m.broken_bond_percent, static_cast<long long>(m.fragment_count));
+}
+
+// [analysis] figures: host/crater_figures.py through Debian's /usr/bin/python3.
+void draw_figures(const std::string& dir, bool quiet) {
+  const std::string script = std::string(ODEM_SOURCE_DIR) + "/host/crater_figures.py";
+  const std::string command = "/usr/bin/python3 '" + script + "' '" + dir + "' --out '" + dir +
+                              "'" + (quiet ? " > /dev/null" : "");
+  if (std::system(command.c_str()) != 0)
+    throw OutputError("the figures could not be drawn (" + command +
+                      "); they need Debian's python3-matplotlib, python3-numpy and python3-h5py "
+                      "(bash tests/setup.sh installs them); every other output is written");
+}
 
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void remember_signal(int s) { g_signal = s; }
@@ -129,6 +178,11 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
       std::fprintf(stderr, "odem: resuming from %s at step %ld\n", checkpoint.c_str(), sim.step());
   }
   const long resume_step = resuming ? sim.step() : -1;
+  // The bed before impact, for the crater analysis (the first snapshot when resuming).
+  const ParticleState before =
+      !config.analysis.crater ? ParticleState{}
+      : resuming             ? read_snapshot(dir + "/" + SnapshotSeries::file_name(0))
+                             : sim.download();
   const double setup_seconds = omp_get_wtime() - setup_start;
 
   const long total = config.total_steps();
@@ -169,7 +223,11 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
                         config.particles.size());
   double stepping_seconds = 0.0;
   const SignalGuard signals;
-  if (!resuming) write_events(0);
+  if (!resuming) {
+    write_events(0);
+    // The crater analysis of a resumed run needs the bed before impact: snapshot 0.
+    if (config.analysis.crater && snapshot_period == 0) write_snapshot_now();
+  }
   while (sim.step() < total) {
     long next = total;
     if (checkpoint_period > 0)
@@ -247,7 +305,12 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
                                        {"rotational_energy", a.rotational_energy},
                                        {"components", a.components}});
   summary["stopped_at_rest"] = sim.step() < total;
+  summary["impact"] = impact_json(config);
+  if (config.analysis.crater)
+    analyse(config, before, read_snapshot(dir + "/" + final_snapshot),
+            read_snapshot_bonds(dir + "/" + final_snapshot), summary, options.quiet);
   write_summary(dir + "/summary.json", summary);
+  if (config.analysis.figures) draw_figures(dir, options.quiet);
   if (!options.quiet)
     std::fprintf(stderr, "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s\n",
                  sim.step(), config.particles.size(), stepping_seconds,

@@ -17,8 +17,7 @@ foreach(src ${ODEM_TEST_SOURCES})
   endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE odem_core GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE ODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                             ODEM_BINARY="$<TARGET_FILE:odem>")
+  target_compile_definitions(${name} PRIVATE ODEM_BINARY="$<TARGET_FILE:odem>")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT OMP_NUM_THREADS=1
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endforeach()

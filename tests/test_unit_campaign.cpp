@@ -1,0 +1,255 @@
+// The crater campaign command, host/crater_campaign.py: a 2 x 1 x 1 campaign of a tiny impact case
+// runs both runs and writes campaign.csv; a second invocation skips both; a run whose summary.json
+// is gone but whose checkpoint.h5 is there is resumed and ends exactly as before; a campaign file
+// with an unknown key is refused with exit status 2.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kPython = "/usr/bin/python3";
+const std::string kScript = std::string(ODEM_SOURCE_DIR) + "/host/crater_campaign.py";
+
+// 60 grains in a 5-mm cylinder and a 12-grain bonded projectile above them; the campaign sets the
+// projectile's velocity, spin and bond strengths. 5000 steps of 72 particles: well under a second.
+const char* kCase = R"(name = "campaign_test"
+[simulation]
+dt = 1e-6
+steps = 5000
+[domain]
+min = [-0.006, -0.006, -0.001]
+max = [0.006, 0.006, 0.03]
+[contact]
+rolling = "epsd2"
+[[material]]
+name = "sand"
+youngs_modulus = 1e8
+poisson_ratio = 0.3
+density = 2600
+[[pair]]
+materials = ["sand", "sand"]
+restitution = 0.6
+friction = 0.52
+rolling_friction = 0.3
+[[wall]]
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "sand"
+[[wall]]
+type = "cylinder"
+center = [0.0, 0.0]
+radius = 0.005
+material = "sand"
+[[random_grains]]
+material = "sand"
+count = 60
+diameter_mean = 1.0e-3
+region = "cylinder"
+center = [0.0, 0.0]
+radius = 0.005
+z_min = 0.0
+z_max = 0.003
+[[agglomerate]]
+material = "sand"
+grains = 12
+grain_radius = 0.4e-3
+diameter = 0.0028
+center = [0.0, 0.0, 0.0045]
+velocity = [0.0, 0.0, -1.0]
+[bond]
+youngs_modulus = 1e8
+poisson_ratio = 0.3
+radius_ratio = 0.5
+damping = 0.5
+tensile_strength = 1e6
+shear_strength = 1e6
+[output]
+track_every = 100
+[analysis]
+crater = true
+container_radius = 0.005
+)";
+
+// Checkpoints at steps 2000 and 4000 of 5000.
+const char* kCampaign = R"(case = "impact.toml"
+out = "runs"
+checkpoint_every = 0.002
+figures = false
+[[matrix]]
+tensile_strength = [1e5, 1e32]
+drop_height = [0.05]
+spin_energy_ratio = [0.5]
+[[matrix]]                      # a duplicate of a run above: it runs once
+tensile_strength = [1e32]
+drop_height = [0.05]
+spin_energy_ratio = [0.5]
+)";
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream f(p);
+  f << text;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+nlohmann::json read_json(const fs::path& p) { return nlohmann::json::parse(read_file(p)); }
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(s);
+  while (std::getline(in, item, sep)) out.push_back(item);
+  if (!s.empty() && s.back() == sep) out.emplace_back();
+  return out;
+}
+
+class Campaign : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (std::system((kPython + " -c 'import tomllib' >/dev/null 2>&1").c_str()) != 0)
+      GTEST_SKIP() << kPython << " with tomllib (Python >= 3.11) is needed";
+    dir_ = fs::temp_directory_path() / ("odem_campaign_test_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    write_file(dir_ / "impact.toml", kCase);
+    write_file(dir_ / "campaign.toml", kCampaign);
+  }
+  void TearDown() override {
+    if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_);
+  }
+
+  // Runs the campaign script; its exit status, its stdout + stderr in `output`.
+  int campaign(const std::string& file, const std::string& extra, std::string& output) {
+    const fs::path log = dir_ / "campaign.out";
+    const std::string cmd = kPython + " '" + kScript + "' '" + (dir_ / file).string() + "' --odem '" +
+                            ODEM_BINARY + "' " + extra + " > '" + log.string() + "' 2>&1";
+    const int status = std::system(cmd.c_str());
+    output = read_file(log);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Campaign, RunsSkipsAndResumes) {
+  const fs::path a = dir_ / "runs" / "s1e5_h0.05_k0.5", b = dir_ / "runs" / "s1e32_h0.05_k0.5";
+  std::string out;
+
+  // 1. Both runs start and finish.
+  ASSERT_EQ(campaign("campaign.toml", "", out), 0) << out;
+  EXPECT_NE(out.find("start s1e5_h0.05_k0.5"), std::string::npos) << out;
+  EXPECT_NE(out.find("start s1e32_h0.05_k0.5"), std::string::npos) << out;
+  ASSERT_TRUE(fs::exists(a / "summary.json")) << out;
+  ASSERT_TRUE(fs::exists(b / "summary.json")) << out;
+  EXPECT_TRUE(fs::exists(a / "odem.log"));
+  const nlohmann::json summary_a = read_json(a / "summary.json");
+  const nlohmann::json summary_b = read_json(b / "summary.json");
+  ASSERT_TRUE(summary_a.contains("crater"));
+  EXPECT_EQ(summary_a["steps"], 5000);
+  EXPECT_DOUBLE_EQ(summary_a["impact"]["tensile_strength"].get<double>(), 1e5);
+  EXPECT_DOUBLE_EQ(summary_b["impact"]["tensile_strength"].get<double>(), 1e32);
+  EXPECT_NEAR(summary_a["impact"]["spin_energy_ratio"].get<double>(), 0.5, 1e-9);
+  EXPECT_NEAR(summary_a["impact"]["speed"].get<double>(), std::sqrt(2 * 9.81 * 0.05), 1e-9);
+
+  // campaign.csv: a header and one row per run (the duplicate ran once).
+  const std::vector<std::string> lines = split(read_file(dir_ / "runs" / "campaign.csv"), '\n');
+  ASSERT_GE(lines.size(), 3u);
+  std::vector<std::string> rows(lines.begin() + 1, lines.end());
+  while (!rows.empty() && rows.back().empty()) rows.pop_back();
+  ASSERT_EQ(rows.size(), 2u) << read_file(dir_ / "runs" / "campaign.csv");
+  const std::vector<std::string> header = split(lines[0], ',');
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  for (const char* c : {"name", "tensile_strength", "drop_height", "spin_energy_ratio", "D_c",
+                        "penetration_depth", "broken_bond_percent", "steps"})
+    ASSERT_TRUE(col.count(c)) << "campaign.csv has no column " << c << ": " << lines[0];
+  std::set<double> strengths;
+  for (const std::string& r : rows) {
+    const std::vector<std::string> v = split(r, ',');
+    ASSERT_EQ(v.size(), header.size()) << r;
+    strengths.insert(std::stod(v[col["tensile_strength"]]));
+    EXPECT_EQ(std::stod(v[col["drop_height"]]), 0.05) << r;
+    EXPECT_EQ(std::stod(v[col["spin_energy_ratio"]]), 0.5) << r;
+    EXPECT_EQ(v[col["steps"]], "5000") << r;
+    const nlohmann::json& s = v[col["name"]] == "s1e5_h0.05_k0.5" ? summary_a : summary_b;
+    EXPECT_EQ(std::stod(v[col["penetration_depth"]]), s["crater"]["penetration_depth"].get<double>());
+  }
+  EXPECT_EQ(strengths, (std::set<double>{1e5, 1e32}));
+
+  // 2. Again: both done, skipped, nothing re-run.
+  const auto mtime_a = fs::last_write_time(a / "summary.json");
+  const auto mtime_b = fs::last_write_time(b / "summary.json");
+  ASSERT_EQ(campaign("campaign.toml", "", out), 0) << out;
+  EXPECT_NE(out.find("skip s1e5_h0.05_k0.5"), std::string::npos) << out;
+  EXPECT_NE(out.find("skip s1e32_h0.05_k0.5"), std::string::npos) << out;
+  EXPECT_EQ(out.find("start "), std::string::npos) << out;
+  EXPECT_EQ(fs::last_write_time(a / "summary.json"), mtime_a);
+  EXPECT_EQ(fs::last_write_time(b / "summary.json"), mtime_b);
+
+  // 3. An interrupted run (checkpoint.h5 of step 4000, no summary.json) is resumed, and ends as
+  //    the run that never stopped: the checkpoint is not rewritten (a restart would rewrite it
+  //    at steps 2000 and 4000).
+  ASSERT_TRUE(fs::exists(a / "checkpoint.h5"));
+  const auto checkpoint_mtime = fs::last_write_time(a / "checkpoint.h5");
+  fs::remove(a / "summary.json");
+  ASSERT_EQ(campaign("campaign.toml", "--dry-run", out), 0) << out;
+  EXPECT_NE(out.find("resume (checkpoint.h5"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(a / "summary.json")) << "--dry-run ran something";
+  ASSERT_EQ(campaign("campaign.toml", "", out), 0) << out;
+  EXPECT_NE(out.find("resume s1e5_h0.05_k0.5"), std::string::npos) << out;
+  EXPECT_NE(out.find("skip s1e32_h0.05_k0.5"), std::string::npos) << out;
+  EXPECT_NE(read_file(a / "odem.log").find("resume from checkpoint.h5"), std::string::npos);
+  EXPECT_TRUE(fs::last_write_time(a / "checkpoint.h5") == checkpoint_mtime)
+      << "the run started again instead of resuming:\n" << read_file(a / "odem.log");
+  EXPECT_EQ(fs::last_write_time(b / "summary.json"), mtime_b);
+  ASSERT_TRUE(fs::exists(a / "summary.json")) << out;
+  const nlohmann::json resumed = read_json(a / "summary.json");
+  EXPECT_EQ(resumed["steps"], summary_a["steps"]);
+  EXPECT_EQ(resumed["crater"]["diameter"], summary_a["crater"]["diameter"]);  // null when no crater
+  EXPECT_EQ(resumed["crater"], summary_a["crater"]);  // every crater metric, bitwise
+}
+
+TEST_F(Campaign, BadCampaignFileIsExitStatus2) {
+  std::string out;
+  write_file(dir_ / "bad.toml", R"(case = "impact.toml"
+[[matrix]]
+tensile_strenght = [1e7]
+drop_height = [0.1]
+spin_energy_ratio = [0.0]
+)");
+  EXPECT_EQ(campaign("bad.toml", "", out), 2) << out;
+  EXPECT_NE(out.find("matrix[0].tensile_strenght: unknown key"), std::string::npos) << out;
+  EXPECT_NE(out.find("did you mean 'tensile_strength'"), std::string::npos) << out;
+
+  write_file(dir_ / "bad2.toml", R"(case = "impact.toml"
+[[matrix]]
+tensile_strength = [1e7]
+drop_height = [0.1, -0.5]
+spin_energy_ratio = [0.0]
+)");
+  EXPECT_EQ(campaign("bad2.toml", "", out), 2) << out;
+  EXPECT_NE(out.find("drop_height[1] = -0.5: must be"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir_ / "runs")) << "a bad campaign file started runs";
+}
+
+}  // namespace
