@@ -69,7 +69,9 @@ def read_snapshot(path):
         rad = np.asarray(p["radius"][...], dtype=float)
         flags = np.asarray(p["flags"][...], dtype=np.int64) if "flags" in p else np.zeros(len(rad), np.int64)
         ids = np.asarray(p["id"][...], dtype=np.int64) if "id" in p else np.arange(len(rad))
-    return {"position": pos, "radius": rad, "flags": flags, "id": ids}
+        vel = (np.asarray(p["velocity"][...], dtype=float).reshape(-1, 3) if "velocity" in p
+               else np.zeros_like(pos))
+    return {"position": pos, "radius": rad, "flags": flags, "id": ids, "velocity": vel}
 
 
 def read_json(path):
@@ -131,10 +133,14 @@ def grid_for(center, radius, cell):
     return center[0] - radius, center[1] - radius, n
 
 
+RESTING_SPEED = 0.05  # m/s, as CraterAnalysisSpec::resting_speed
+
+
 def topography(snap, center, radius, cell, surface_z, include_projectile):
     x0, y0, n = grid_for(center, radius, cell)
     pos, rad, flags = snap["position"], snap["radius"], snap["flags"]
     keep = np.ones(len(rad), bool) if include_projectile else (flags & PROJECTILE_FLAG) == 0
+    keep &= np.linalg.norm(snap["velocity"], axis=1) <= RESTING_SPEED  # ejecta in flight
     i = np.floor((pos[keep, 0] - x0) / cell).astype(np.int64)
     j = np.floor((pos[keep, 1] - y0) / cell).astype(np.int64)
     top = pos[keep, 2] + rad[keep]
