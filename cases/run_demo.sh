@@ -9,4 +9,4 @@ bash tests/setup.sh
 cmake --preset none >/dev/null
 cmake --build --preset none -j "$(nproc)"
 build/none/odem run cases/crater/demo.toml --out "$out"
-echo "demo: results in $out (summary.json, crater_*.csv, *.png, snapshots.xdmf for ParaView)"
+echo "demo: results in $out: summary.json, crater/*.csv, *.png figures, snapshots.xdmf (ParaView)"

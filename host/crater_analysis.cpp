@@ -316,7 +316,9 @@ TopographyMap topography(const ParticleState& state, const CraterAnalysisSpec& s
   m.elevation.assign(static_cast<std::size_t>(m.nx) * m.ny, -std::numeric_limits<double>::infinity());
   for (std::size_t p = 0; p < state.size(); ++p) {
     if (!include_projectile && is_projectile(state, p)) continue;
-    if (norm(state.velocity[p]) > spec.resting_speed) continue;  // in flight: not the surface
+    // Bed grains still in flight (ejecta) are not the surface; projectile grains always count
+    // (a spinning projectile at rest on the bed has fast grains).
+    if (!is_projectile(state, p) && norm(state.velocity[p]) > spec.resting_speed) continue;
     const Vec3 x = state.position[p];
     const int i = static_cast<int>(std::floor((x.x - m.x0) / m.cell));
     const int j = static_cast<int>(std::floor((x.y - m.y0) / m.cell));

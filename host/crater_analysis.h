@@ -32,8 +32,8 @@ struct CraterAnalysisSpec {
                                // (free_surface_height() measures it the same way the maps do)
   double container_radius = 0; // bed radius (m), > 0; the maps cover the square around it
   double cell = 0;             // topography grid spacing (m); 0 = 2 x mean bed-grain diameter
-  double resting_speed = 0.05; // grains faster than this (m/s) are in flight, not part of the
-                               // surface (ejecta still airborne when the run ends)
+  double resting_speed = 0.05; // bed grains faster than this (m/s) are in flight, not part of
+                               // the surface (ejecta still airborne when the run ends)
   double bottom_height = 0.02; // packing-fraction region: bottom cylinder of this height (m)
   double floor_z = std::numeric_limits<double>::quiet_NaN();  // container floor; NaN = lowest grain
                                // bottom min(z - r) of before_impact (else of the final state)

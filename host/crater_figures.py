@@ -140,7 +140,8 @@ def topography(snap, center, radius, cell, surface_z, include_projectile):
     x0, y0, n = grid_for(center, radius, cell)
     pos, rad, flags = snap["position"], snap["radius"], snap["flags"]
     keep = np.ones(len(rad), bool) if include_projectile else (flags & PROJECTILE_FLAG) == 0
-    keep &= np.linalg.norm(snap["velocity"], axis=1) <= RESTING_SPEED  # ejecta in flight
+    flying = (np.linalg.norm(snap["velocity"], axis=1) > RESTING_SPEED) & ((flags & PROJECTILE_FLAG) == 0)
+    keep &= ~flying  # bed grains still in flight (ejecta) are not the surface
     i = np.floor((pos[keep, 0] - x0) / cell).astype(np.int64)
     j = np.floor((pos[keep, 1] - y0) / cell).astype(np.int64)
     top = pos[keep, 2] + rad[keep]

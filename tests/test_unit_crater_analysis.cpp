@@ -127,6 +127,22 @@ TEST(CraterAnalysis, TopographyFollowsTheGrainTops) {
   EXPECT_NEAR(resolve_cell(s, spec), 2 * mm, 1e-15);
 }
 
+// Ejecta still in flight when the run ends are not the surface; a spinning projectile resting on
+// the bed (fast grains, but at rest as a body) is.
+TEST(CraterAnalysis, GrainsInFlightAreNotTheSurface) {
+  ParticleState s = grid_bed(kContainer, kGrain, [](double, double) { return 0.0; }, kSurface);
+  const CraterAnalysisSpec spec = basic_spec();
+  add_grain(s, {5 * mm, 5 * mm, kSurface + 10 * mm}, kGrain, kFlagNone);
+  s.velocity.back() = {0.0, 0.0, 0.3};  // a bed grain flying upwards
+  add_grain(s, {-5 * mm, -5 * mm, kSurface + 1 * mm}, kGrain, kFlagProjectile);
+  s.velocity.back() = {0.5, 0.0, 0.0};  // a projectile grain spinning in place
+  const TopographyMap with = topography(s, spec, true);
+  EXPECT_NEAR(with.sample(5 * mm, 5 * mm), 0.0, 1e-12);
+  EXPECT_NEAR(with.sample(-5 * mm, -5 * mm), 1.5 * mm, 1e-12);
+  s.velocity[s.size() - 2] = {0.0, 0.0, 0.01};  // the same grain at rest counts
+  EXPECT_NEAR(topography(s, spec, true).sample(5 * mm, 5 * mm), 10.5 * mm, 1e-12);
+}
+
 void expect_round_crater(const CraterMetrics& m, const CraterShape& c, double cell) {
   ASSERT_TRUE(m.crater_found);
   EXPECT_NEAR(m.center_x, c.cx, 0.5 * cell);
