@@ -47,7 +47,7 @@ elseif(ODEM_OFFLOAD STREQUAL "nvptx")
     list(APPEND ODEM_OFFLOAD_FLAGS -fopenmp-targets=nvptx64-nvidia-cuda
          --offload-arch=${ODEM_CUDA_ARCH} -Wno-unknown-cuda-version)
   elseif(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    list(APPEND ODEM_OFFLOAD_FLAGS -foffload=nvptx-none -foffload-options=nvptx-none=-misa=sm_80
+    list(APPEND ODEM_OFFLOAD_FLAGS -foffload=nvptx-none "-foffload-options=nvptx-none=-misa=sm_80 -lm -latomic"
          -fno-stack-protector)
   else()
     message(FATAL_ERROR "ODEM_OFFLOAD=nvptx needs clang++-16 or g++-12")

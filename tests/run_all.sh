@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up and runs every test: the CPU build (ODEM_OFFLOAD=none) and the emulated-device offload
-# build (host-device) each run the unit + physics tests; the nvptx (GPU) build is compiled.
+# build (host-device) each run the unit + physics tests; the nvptx (GPU) builds, clang-16 and
+# GCC 12, are compiled.
 # Usage: bash tests/run_all.sh [--no-nvptx]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,10 +18,12 @@ done
 echo "=== the two builds agree (tests/compare_builds.sh) ==="
 bash tests/compare_builds.sh build/none/odem build/host-device/odem || status=1
 if [ "${1:-}" != "--no-nvptx" ]; then
-  echo "=== compile nvptx (sm_90) ==="
-  cmake --preset nvptx -DODEM_TESTS=OFF >/dev/null
-  cmake --build --preset nvptx -j "$jobs" || status=1
-  build/nvptx/odem info || status=1
+  for preset in nvptx nvptx-gcc; do
+    echo "=== compile ${preset} ==="
+    cmake --preset "$preset" -DODEM_TESTS=OFF >/dev/null
+    cmake --build --preset "$preset" -j "$jobs" || status=1
+    "build/${preset}/odem" info || status=1
+  done
 fi
 [ $status -eq 0 ] && echo "all tests passed" || echo "SOME TESTS FAILED"
 exit $status

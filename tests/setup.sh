@@ -4,6 +4,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   clang-16 libomp-16-dev clang-tools-16          # host-device and nvptx offload builds
+  gcc-12-offload-nvptx                           # the GCC nvptx build (nvptx-gcc preset)
   libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-matplotlib python3-numpy  # figures; use /usr/bin/python3
