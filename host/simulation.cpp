@@ -233,8 +233,23 @@ struct Simulation::Impl {
     if (nb == 0) return;
     const ParticleSpec& s = cfg.particles;
     const BondModelSpec& m = cfg.bond_model;
+    bond_params = {m.youngs_modulus, m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio)),
+                   m.radius_ratio, m.damping, m.tensile_strength, m.shear_strength,
+                   m.tension_only ? 1 : 0};
+    // 1/m and 1/J of a grain: zero for fixed grains (as on the device).
+    auto inverse_mass = [&](int64_t g) {
+      return (s.flags[g] & kFlagFixed) ? 0.0
+                                       : 1.0 / sphere_mass(s.radius[g], cfg.materials[s.material[g]].density);
+    };
+    auto inverse_inertia = [&](int64_t g) {
+      return inverse_mass(g) / (0.4 * s.radius[g] * s.radius[g]);
+    };
+    auto reduced = [](double inv_a, double inv_b) {
+      return inv_a + inv_b > 0.0 ? 1.0 / (inv_a + inv_b) : 0.0;
+    };
     std::vector<int64_t> gi(nb), gj(nb);
-    std::vector<double> length0(nb), radius(nb);
+    std::vector<double> length0(nb);
+    std::vector<BondConstants> constants(nb);
     for (std::size_t k = 0; k < nb; ++k) {
       const int64_t a = cfg.bonds[k].a, b = cfg.bonds[k].b;
       if (a < 0 || b < 0 || a >= static_cast<int64_t>(s.size()) ||
@@ -244,12 +259,12 @@ struct Simulation::Impl {
       gi[k] = a;
       gj[k] = b;
       length0[k] = norm(s.position[a] - s.position[b]);
-      radius[k] = m.radius_ratio * std::min(s.radius[a], s.radius[b]);
+      const double bond_radius = m.radius_ratio * std::min(s.radius[a], s.radius[b]);
+      constants[k] = bond_constants(bond_params, bond_radius, length0[k],
+                                    reduced(inverse_mass(a), inverse_mass(b)),
+                                    reduced(inverse_inertia(a), inverse_inertia(b)));
     }
-    bonds.upload(gi, gj, length0, radius, static_cast<long>(s.size()));
-    bond_params = {m.youngs_modulus, m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio)),
-                   m.radius_ratio, m.damping, m.tensile_strength, m.shear_strength,
-                   m.tension_only ? 1 : 0};
+    bonds.upload(gi, gj, length0, constants, static_cast<long>(s.size()));
   }
 
   bool has_bonds() const { return bonds.size() > 0; }

@@ -43,12 +43,41 @@ struct BondParams {
   int tension_only;        // 1: only tension counts in sigma
 };
 
+// What a bond's laws need that does not change during a run, computed once at set-up from its
+// radius r_b, rest length L0 and the reduced mass m* and moment of inertia J* of its grains.
+struct BondConstants {
+  double k_n, k_t, k_tor, k_ben;          // stiffnesses (header comment)
+  double damp_n, damp_t, damp_tor, damp_ben;  // 2 beta sqrt(m* K_n), sqrt(m* K_t), sqrt(J* K)...
+  double inv_area;                        // 1 / A
+  double rb_over_inertia, rb_over_polar;  // r_b / I, r_b / J
+};
+
+inline BondConstants bond_constants(const BondParams& p, double rb, double length0, double m_eff,
+                                    double j_eff) {
+  const double area = M_PI * rb * rb;
+  const double polar = 0.5 * M_PI * rb * rb * rb * rb;  // J
+  const double inertia = 0.5 * polar;                   // I
+  BondConstants c;
+  c.k_n = p.youngs_modulus * area / length0;
+  c.k_t = p.shear_modulus * area / length0;
+  c.k_tor = p.shear_modulus * polar / length0;
+  c.k_ben = p.youngs_modulus * inertia / length0;
+  c.damp_n = 2.0 * p.damping * std::sqrt(m_eff * c.k_n);
+  c.damp_t = 2.0 * p.damping * std::sqrt(m_eff * c.k_t);
+  c.damp_tor = 2.0 * p.damping * std::sqrt(j_eff * c.k_tor);
+  c.damp_ben = 2.0 * p.damping * std::sqrt(j_eff * c.k_ben);
+  c.inv_area = 1.0 / area;
+  c.rb_over_inertia = rb / inertia;
+  c.rb_over_polar = rb / polar;
+  return c;
+}
+
 struct BondView {
   long n;
   int32_t *i, *j;               // storage indices of the grains (refreshed after every sort)
   int64_t *gid_i, *gid_j;       // global ids (fixed)
   double* length0;              // L0
-  double* radius;               // r_b
+  const BondConstants* constants;
   double *fs_x, *fs_y, *fs_z;   // shear force on i (N)
   double *mt_x, *mt_y, *mt_z;   // twisting moment on i (N m)
   double *mb_x, *mb_y, *mb_z;   // bending moment on i (N m)
@@ -98,25 +127,17 @@ inline long compute_bond_forces(const ParticleView p, const BondView b, const Bo
     const double w_n = dot(w, nrm);
     const Vec3 w_t = w - w_n * nrm;
 
-    const double rb = b.radius[k], l0 = b.length0[k];
-    const double area = M_PI * rb * rb;
-    const double polar = 0.5 * M_PI * rb * rb * rb * rb;  // J
-    const double inertia = 0.5 * polar;                   // I
-    const double k_n = bp.youngs_modulus * area / l0;
-    const double k_t = bp.shear_modulus * area / l0;
-    const double k_tor = bp.shear_modulus * polar / l0;
-    const double k_ben = bp.youngs_modulus * inertia / l0;
-
-    const double stretch_force = k_n * (len - l0);  // > 0 in tension
-    Vec3 fs = rotate_into_plane(Vec3{b.fs_x[k], b.fs_y[k], b.fs_z[k]}, nrm) - (k_t * dt) * v_t;
+    const BondConstants& c = b.constants[k];
+    const double stretch_force = c.k_n * (len - b.length0[k]);  // > 0 in tension
+    Vec3 fs = rotate_into_plane(Vec3{b.fs_x[k], b.fs_y[k], b.fs_z[k]}, nrm) - (c.k_t * dt) * v_t;
     Vec3 mt = rotate_onto_axis(Vec3{b.mt_x[k], b.mt_y[k], b.mt_z[k]}, nrm) -
-              (k_tor * w_n * dt) * nrm;
-    Vec3 mb = rotate_into_plane(Vec3{b.mb_x[k], b.mb_y[k], b.mb_z[k]}, nrm) - (k_ben * dt) * w_t;
+              (c.k_tor * w_n * dt) * nrm;
+    Vec3 mb = rotate_into_plane(Vec3{b.mb_x[k], b.mb_y[k], b.mb_z[k]}, nrm) - (c.k_ben * dt) * w_t;
 
     const double tension = bp.tension_only ? (stretch_force > 0.0 ? stretch_force : 0.0)
                                            : std::fabs(stretch_force);
-    const double sigma = tension / area + norm(mb) * rb / inertia;
-    const double tau = norm(fs) / area + norm(mt) * rb / polar;
+    const double sigma = tension * c.inv_area + norm(mb) * c.rb_over_inertia;
+    const double tau = norm(fs) * c.inv_area + norm(mt) * c.rb_over_polar;
     if (sigma >= bp.tensile_strength || tau >= bp.shear_strength) {
       b.broken[k] = 1;
       b.broken_step[k] = step;
@@ -132,15 +153,9 @@ inline long compute_bond_forces(const ParticleView p, const BondView b, const Bo
     b.mb_x[k] = mb.x; b.mb_y[k] = mb.y; b.mb_z[k] = mb.z;
 
     // Guo et al. (2013) damping with reduced mass and reduced moment of inertia.
-    const double inv_m = p.inv_mass[i] + p.inv_mass[j];
-    const double inv_j = p.inv_inertia[i] + p.inv_inertia[j];
-    const double m_eff = inv_m > 0.0 ? 1.0 / inv_m : 0.0;  // two fixed grains: no damping
-    const double j_eff = inv_j > 0.0 ? 1.0 / inv_j : 0.0;
-    const double two_beta = 2.0 * bp.damping;
-    const double f_normal = -stretch_force - two_beta * std::sqrt(m_eff * k_n) * v_n;
-    const Vec3 f_shear = fs - (two_beta * std::sqrt(m_eff * k_t)) * v_t;
-    const Vec3 moments = mt + mb - (two_beta * std::sqrt(j_eff * k_tor) * w_n) * nrm -
-                         (two_beta * std::sqrt(j_eff * k_ben)) * w_t;
+    const double f_normal = -stretch_force - c.damp_n * v_n;
+    const Vec3 f_shear = fs - c.damp_t * v_t;
+    const Vec3 moments = mt + mb - (c.damp_tor * w_n) * nrm - c.damp_ben * w_t;
     const Vec3 f = f_normal * nrm + f_shear;
     const Vec3 n_x_fs = cross(nrm, f_shear);
     const Vec3 ti = moments - ci * n_x_fs;
@@ -158,21 +173,22 @@ inline long compute_bond_forces(const ParticleView p, const BondView b, const Bo
 // ascending bond order, so force sums have a fixed order.
 class BondArrays {
  public:
-  static constexpr int kDoubleFields = 20;
+  static constexpr int kDoubleFields = 19;
   void upload(const std::vector<int64_t>& gid_i, const std::vector<int64_t>& gid_j,
-              const std::vector<double>& length0, const std::vector<double>& radius,
+              const std::vector<double>& length0, const std::vector<BondConstants>& constants,
               long n_particles) {
     n_ = static_cast<long>(gid_i.size());
     i_.resize(n_); j_.resize(n_);
     gid_i_.resize(n_); gid_j_.resize(n_);
     broken_.resize(n_); broken_step_.resize(n_);
     for (auto& a : d_) a.resize(n_);
+    constants_.resize(n_);
+    constants_.upload(constants.data(), n_);
     gid_i_.upload(gid_i.data(), n_);
     gid_j_.upload(gid_j.data(), n_);
     d_[0].upload(length0.data(), n_);
-    d_[1].upload(radius.data(), n_);
     const std::vector<double> zeros(n_, 0.0);
-    for (int k = 2; k < kDoubleFields; ++k) d_[k].upload(zeros.data(), n_);
+    for (int k = 1; k < kDoubleFields; ++k) d_[k].upload(zeros.data(), n_);
     const std::vector<uint8_t> intact(n_, 0);
     broken_.upload(intact.data(), n_);
     const std::vector<int64_t> never(n_, -1);
@@ -197,19 +213,20 @@ class BondArrays {
     v.n = n_;
     v.i = i_.data(); v.j = j_.data();
     v.gid_i = gid_i_.data(); v.gid_j = gid_j_.data();
-    double** f[kDoubleFields] = {&v.length0, &v.radius, &v.fs_x, &v.fs_y, &v.fs_z, &v.mt_x,
+    double** f[kDoubleFields] = {&v.length0, &v.fs_x, &v.fs_y, &v.fs_z, &v.mt_x,
                                  &v.mt_y, &v.mt_z, &v.mb_x, &v.mb_y, &v.mb_z, &v.f_x,
                                  &v.f_y, &v.f_z, &v.ti_x, &v.ti_y, &v.ti_z, &v.tj_x,
                                  &v.tj_y, &v.tj_z};
     for (int k = 0; k < kDoubleFields; ++k) *f[k] = d_[k].data();
     v.broken = broken_.data();
     v.broken_step = broken_step_.data();
+    v.constants = constants_.data();
     return v;
   }
   // The state that changes during a run (checkpoints): springs, broken flags, storage indices.
   template <class F>
   void for_each_array(F&& f) {
-    for (int k = 2; k < 11; ++k) f("bonds." + std::to_string(k), d_[k]);
+    for (int k = 1; k < 10; ++k) f("bonds." + std::to_string(k), d_[k]);
     f("bonds.broken", broken_);
     f("bonds.broken_step", broken_step_);
     f("bonds.i", i_);
@@ -222,7 +239,8 @@ class BondArrays {
   DeviceArray<int64_t>& broken_step() { return broken_step_; }
   std::size_t bytes() const {
     std::size_t b = i_.bytes() + j_.bytes() + gid_i_.bytes() + gid_j_.bytes() + broken_.bytes() +
-                    broken_step_.bytes() + by_gid_start_.bytes() + by_gid_entry_.bytes();
+                    broken_step_.bytes() + by_gid_start_.bytes() + by_gid_entry_.bytes() +
+                    constants_.bytes();
     for (auto& a : d_) b += a.bytes();
     return b;
   }
@@ -233,6 +251,7 @@ class BondArrays {
   DeviceArray<int64_t> gid_i_, gid_j_, broken_step_;
   DeviceArray<uint8_t> broken_;
   DeviceArray<double> d_[kDoubleFields];
+  DeviceArray<BondConstants> constants_;
 };
 
 // Storage indices of both ends from the global ids (after a re-sort).
