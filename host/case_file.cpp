@@ -358,7 +358,8 @@ int material_reference(const Value& v, const SimulationConfig& config) {
 void read_simulation(const Table& root, SimulationConfig& config) {
   const Table sim =
       root.table("simulation", {"dt", "end_time", "steps", "gravity", "skin", "strict",
-                                "stop_kinetic_energy", "stop_after"});
+                                "stop_kinetic_energy", "stop_after", "max_overlap",
+                                "guard_every"});
   config.dt = sim.get("dt").number(kPositive);
   const auto end_time = sim.find("end_time");
   const auto steps = sim.find("steps");
@@ -371,6 +372,8 @@ void read_simulation(const Table& root, SimulationConfig& config) {
   if (const auto s = sim.find("strict")) config.strict = s->boolean();
   config.stop_kinetic_energy = sim.number_or("stop_kinetic_energy", 0.0, kNonNegative);
   config.stop_after = sim.number_or("stop_after", 0.0, kNonNegative);
+  config.max_overlap = sim.number_or("max_overlap", config.max_overlap, kPositive);
+  if (const auto every = sim.find("guard_every")) config.guard_every = every->integer(1);
 }
 
 // [prepare]: the bed this case starts from; it is made (and cached) before the particles are read.

@@ -126,6 +126,10 @@ struct SimulationConfig {
   // output.track_every steps after stop_after seconds; 0 = run to the end.
   double stop_kinetic_energy = 0.0;
   double stop_after = 0.0;
+  // Guard: stop (exit 3) when a contact overlaps more than max_overlap of the smaller radius
+  // (unstable time step or impact too fast for the stiffness), checked every guard_every steps.
+  double max_overlap = 0.5;
+  long guard_every = 100;
 
   std::vector<Material> materials;
   std::vector<MaterialPair> pairs;

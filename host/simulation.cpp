@@ -290,6 +290,25 @@ struct Simulation::Impl {
     throw RunError(m.str());
   }
 
+  // Stops the run when a contact overlaps beyond cfg.max_overlap of the smaller radius.
+  void check_overlaps() {
+    const OverlapReport o =
+        largest_overlap(particles.view(), neighbors.view(), walls.data(), static_cast<int>(walls.size()));
+    if (o.ratio <= cfg.max_overlap) return;
+    int64_t gid_a = 0, gid_b = 0;
+    particles.gid().download(&gid_a, 1, o.where);
+    if (o.with >= 0) particles.gid().download(&gid_b, 1, o.with);
+    std::ostringstream m;
+    m.precision(4);
+    m << "step " << step << " (t = " << step * cfg.dt << " s): particle " << gid_a
+      << (o.with >= 0 ? " and particle " + std::to_string(gid_b)
+                      : " and " + cfg.walls[-o.with - 1].name)
+      << " overlap by " << o.ratio << " of the smaller radius (limit simulation.max_overlap = "
+      << cfg.max_overlap << "): the time step is too large for this impact speed and stiffness "
+      << "(see the time-step check), or particles were placed inside each other";
+    throw RunError(m.str());
+  }
+
   void rebuild(bool carry_history) {
     const double t0 = omp_get_wtime();
     check_particles();
@@ -425,6 +444,7 @@ struct Simulation::Impl {
       if (max_disp2 > half_skin2 || rebuild_requested) rebuild(/*carry_history=*/true);
       compute_forces(cfg.dt, /*kick=*/true);
       ++step;
+      if (cfg.guard_every > 0 && step % cfg.guard_every == 0) check_overlaps();
     }
   }
 

@@ -2,8 +2,12 @@
 #pragma once
 #include <cstdint>
 
+#include <climits>
+
+#include "neighbor_list.h"
 #include "particles.h"
 #include "vec3.h"
+#include "walls.h"
 
 namespace odem {
 
@@ -29,6 +33,54 @@ inline GuardResult find_bad_particle(const ParticleView p, Vec3 lo, Vec3 hi) {
     }
   }
   return {count, first};
+}
+
+// The largest overlap of any contact, as a fraction of the smaller radius (of the particle's
+// radius for walls), and where it is: `where` = the owner's storage index, `with` = the partner's
+// storage index or -(wall + 1). Two passes: the maximum, then the first place that reaches it.
+struct OverlapReport {
+  double ratio;
+  int where, with;
+};
+
+template <class Visit>
+inline void for_each_overlap(const ParticleView& p, const NeighborView& nl, const Wall* walls,
+                             int n_walls, int i, Visit&& visit) {
+  const Vec3 xi = load3(p.x, p.y, p.z, i);
+  const double ri = p.radius[i];
+  for (int s = nl.start[i]; s < nl.start[i + 1]; ++s) {
+    const int j = nl.partner[s];
+    const double rj = p.radius[j];
+    const double overlap = ri + rj - norm(xi - load3(p.x, p.y, p.z, j));
+    if (overlap > 0.0) visit(overlap / (ri < rj ? ri : rj), j);
+  }
+  for (int w = 0; w < n_walls; ++w) {
+    double distance;
+    Vec3 normal;
+    if (wall_distance(walls[w], xi, distance, normal) && distance < ri)
+      visit((ri - distance) / ri, -(w + 1));
+  }
+}
+
+inline OverlapReport largest_overlap(const ParticleView p, const NeighborView nl,
+                                     const Wall* walls, int n_walls) {
+  const int n = p.n;
+  double largest = 0.0;
+  ODEM_FOR_CLAUSES(reduction(max : largest) firstprivate(p, nl, walls))
+  for (int i = 0; i < n; ++i)
+    for_each_overlap(p, nl, walls, n_walls, i, [&](double ratio, int) {
+      largest = ratio > largest ? ratio : largest;
+    });
+  if (largest == 0.0) return {0.0, -1, 0};
+  long first = LONG_MAX;  // (storage index of i) * 2^32 + (partner code + 2^31)
+  ODEM_FOR_CLAUSES(reduction(min : first) firstprivate(p, nl, walls))
+  for (int i = 0; i < n; ++i)
+    for_each_overlap(p, nl, walls, n_walls, i, [&](double ratio, int with) {
+      const long code = static_cast<long>(i) * (1L << 32) + (with + (1L << 31));
+      if (ratio >= largest && code < first) first = code;
+    });
+  return {largest, static_cast<int>(first >> 32),
+          static_cast<int>((first & ((1L << 32) - 1)) - (1L << 31))};
 }
 
 inline void reset_reference_positions(const ParticleView p) {
