@@ -404,14 +404,19 @@ void read_analysis(const Table& root, SimulationConfig& config) {
   if (s.figures && !s.crater) a->get("figures").fail("needs crater = true");
 }
 
+// The keys `min` and `max` of a box, max > min in every component (`min_label` for messages).
+void read_box(const Table& t, const std::string& min_label, Vec3& lo, Vec3& hi) {
+  lo = t.get("min").vec3();
+  const Value max = t.get("max");
+  hi = max.vec3();
+  if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+    max.fail("must be greater than " + min_label + " = " + format_vector(lo) +
+             " in every component");
+}
+
 void read_domain(const Table& root, SimulationConfig& config) {
   const Table domain = root.table("domain", {"min", "max"});
-  config.domain_min = domain.get("min").vec3();
-  const Value max = domain.get("max");
-  config.domain_max = max.vec3();
-  const Vec3 lo = config.domain_min, hi = config.domain_max;
-  if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
-    max.fail("must be greater than domain.min = " + format_vector(lo) + " in every component");
+  read_box(domain, "domain.min", config.domain_min, config.domain_max);
 }
 
 void read_contact(const Table& root, SimulationConfig& config) {
@@ -621,12 +626,7 @@ void read_random_grains_block(const Table& block, SimulationConfig& config) {
     for (const char* key : {"center", "radius", "z_min", "z_max"})
       block.forbid(key, "not used by a box region");
     spec.region = RandomGrainsSpec::Region::box;
-    spec.box_min = block.get("min").vec3();
-    const Value max = block.get("max");
-    spec.box_max = max.vec3();
-    const Vec3 lo = spec.box_min, hi = spec.box_max;
-    if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
-      max.fail("must be greater than min = " + format_vector(lo) + " in every component");
+    read_box(block, "min", spec.box_min, spec.box_max);
   }
   const auto v = block.find("velocity");
   const Vec3 velocity = v ? v->vec3() : Vec3{0, 0, 0};
