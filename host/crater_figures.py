@@ -74,6 +74,12 @@ def read_snapshot(path):
     return {"position": pos, "radius": rad, "flags": flags, "id": ids, "velocity": vel}
 
 
+def save_figure(fig, path, dpi):
+    """Writes a figure as PNG and frees it."""
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+
+
 def read_json(path):
     try:
         with open(path) as f:
@@ -320,8 +326,7 @@ def fig_top_view(run, out):
     circle_overlay(ax, run)
     ax.set_title("%s: final grains (%d)" % (run.name, len(rad)))
     path = os.path.join(out, "top_view.png")
-    fig.savefig(path, dpi=150, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, 150)
     return path
 
 
@@ -353,8 +358,7 @@ def fig_topography(run, maps, out):
         cb.set_label("paper's y (m, > 0 below the surface)")
     fig.suptitle("%s: topography (cell %.3g mm)" % (run.name, run.cell * 1e3))
     path = os.path.join(out, "topography.png")
-    fig.savefig(path, dpi=150, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, 150)
     return path
 
 
@@ -391,8 +395,7 @@ def fig_profiles(run, maps, out):
     axes[0].invert_yaxis()  # the paper's y points down: the crater floor is at the bottom
     fig.suptitle("%s: profiles" % run.name)
     path = os.path.join(out, "profiles.png")
-    fig.savefig(path, dpi=150, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, 150)
     return path
 
 
@@ -442,8 +445,7 @@ def fig_projectile(run, out):
     ax3.set_xlabel("grains")
     fig.suptitle("%s: final positions of %d projectile grains" % (run.name, len(r)))
     path = os.path.join(out, "projectile.png")
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, 120)
     return path
 
 
@@ -525,8 +527,7 @@ def campaign_plot(rows, xkey, xlabel, xscale, path, title, guide=None):
             axes[0].set_yscale("log")
     axes[0].legend(fontsize=8)
     fig.suptitle(title)
-    fig.savefig(path, dpi=130, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, 130)
     return path
 
 
