@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "../kernels/particles.h"
+
 namespace odem {
 
 double sphere_mass(double radius, double density) {
@@ -21,6 +23,13 @@ double effective_youngs_modulus(const Material& a, const Material& b) {
 double effective_shear_modulus(const Material& a, const Material& b) {
   return 1.0 / (2.0 * (2.0 - a.poisson_ratio) * (1.0 + a.poisson_ratio) / a.youngs_modulus +
                 2.0 * (2.0 - b.poisson_ratio) * (1.0 + b.poisson_ratio) / b.youngs_modulus);
+}
+
+InverseMass particle_inverse_mass(const SimulationConfig& c, std::size_t i) {
+  const ParticleSpec& s = c.particles;
+  if (s.flags[i] & kFlagFixed) return {0.0, 0.0};
+  const double m = sphere_mass(s.radius[i], c.materials[s.material[i]].density);
+  return {1.0 / m, 1.0 / (0.4 * m * s.radius[i] * s.radius[i])};
 }
 
 std::vector<PairParams> build_pair_table(const SimulationConfig& config) {

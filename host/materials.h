@@ -17,6 +17,17 @@ double damping_ratio_from_restitution(double restitution);
 double effective_youngs_modulus(const Material& a, const Material& b);
 double effective_shear_modulus(const Material& a, const Material& b);
 
+// 1/m and 1/I of particle i of a case, a solid sphere (I = 2/5 m r^2); zero for fixed particles.
+struct InverseMass {
+  double mass, inertia;
+};
+InverseMass particle_inverse_mass(const SimulationConfig& config, std::size_t i);
+
+// The reduced mass (or moment of inertia) 1 / (1/a + 1/b) from the inverses; 0 if both are fixed.
+inline double reduced_mass(double inverse_a, double inverse_b) {
+  return inverse_a + inverse_b > 0.0 ? 1.0 / (inverse_a + inverse_b) : 0.0;
+}
+
 // n_materials^2 table, entry a * n + b; pairs absent from the case are left zero.
 std::vector<PairParams> build_pair_table(const SimulationConfig& config);
 

@@ -212,14 +212,8 @@ struct Simulation::Impl {
     for (int f : {kForceX, kForceY, kForceZ, kTorqueX, kTorqueY, kTorqueZ})
       put(f, [](int) { return 0.0; });
     put(kRadius, [&](int i) { return s.radius[i]; });
-    auto fixed = [&](int i) { return (s.flags[i] & kFlagFixed) != 0; };
-    put(kInvMass, [&](int i) {
-      return fixed(i) ? 0.0 : 1.0 / sphere_mass(s.radius[i], cfg.materials[s.material[i]].density);
-    });
-    put(kInvInertia, [&](int i) {
-      const double m = sphere_mass(s.radius[i], cfg.materials[s.material[i]].density);
-      return fixed(i) ? 0.0 : 1.0 / (0.4 * m * s.radius[i] * s.radius[i]);
-    });
+    put(kInvMass, [&](int i) { return particle_inverse_mass(cfg, i).mass; });
+    put(kInvInertia, [&](int i) { return particle_inverse_mass(cfg, i).inertia; });
     particles.material().upload(s.material.data(), n);
     particles.flags().upload(s.flags.data(), n);
     std::vector<int64_t> gid(n);
@@ -236,17 +230,6 @@ struct Simulation::Impl {
     bond_params = {m.youngs_modulus, m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio)),
                    m.radius_ratio, m.damping, m.tensile_strength, m.shear_strength,
                    m.tension_only ? 1 : 0};
-    // 1/m and 1/J of a grain: zero for fixed grains (as on the device).
-    auto inverse_mass = [&](int64_t g) {
-      return (s.flags[g] & kFlagFixed) ? 0.0
-                                       : 1.0 / sphere_mass(s.radius[g], cfg.materials[s.material[g]].density);
-    };
-    auto inverse_inertia = [&](int64_t g) {
-      return inverse_mass(g) / (0.4 * s.radius[g] * s.radius[g]);
-    };
-    auto reduced = [](double inv_a, double inv_b) {
-      return inv_a + inv_b > 0.0 ? 1.0 / (inv_a + inv_b) : 0.0;
-    };
     std::vector<int64_t> gi(nb), gj(nb);
     std::vector<double> length0(nb);
     std::vector<BondConstants> constants(nb);
@@ -261,8 +244,10 @@ struct Simulation::Impl {
       length0[k] = norm(s.position[a] - s.position[b]);
       const double bond_radius = m.radius_ratio * std::min(s.radius[a], s.radius[b]);
       constants[k] = bond_constants(bond_params, bond_radius, length0[k],
-                                    reduced(inverse_mass(a), inverse_mass(b)),
-                                    reduced(inverse_inertia(a), inverse_inertia(b)));
+                                    reduced_mass(particle_inverse_mass(cfg, a).mass,
+                                                 particle_inverse_mass(cfg, b).mass),
+                                    reduced_mass(particle_inverse_mass(cfg, a).inertia,
+                                                 particle_inverse_mass(cfg, b).inertia));
     }
     bonds.upload(gi, gj, length0, constants, static_cast<long>(s.size()));
   }

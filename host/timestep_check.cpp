@@ -48,11 +48,10 @@ double bond_critical_time(const SimulationConfig& c, std::string& which) {
   for (std::size_t k = 0; k < c.bonds.size(); ++k) {
     const int64_t i = c.bonds[k].a, j = c.bonds[k].b;
     const double ri = c.particles.radius[i], rj = c.particles.radius[j];
-    const double mi = sphere_mass(ri, c.materials[c.particles.material[i]].density);
-    const double mj = sphere_mass(rj, c.materials[c.particles.material[j]].density);
-    const double m_eff = mi * mj / (mi + mj);
-    const double ii = 0.4 * mi * ri * ri, ij = 0.4 * mj * rj * rj;
-    const double j_eff = ii * ij / (ii + ij);
+    const InverseMass inv_i = particle_inverse_mass(c, i), inv_j = particle_inverse_mass(c, j);
+    if (inv_i.mass + inv_j.mass == 0.0) continue;  // two fixed grains: nothing moves
+    const double m_eff = reduced_mass(inv_i.mass, inv_j.mass);
+    const double j_eff = reduced_mass(inv_i.inertia, inv_j.inertia);
     const double l0 = norm(c.particles.position[i] - c.particles.position[j]);
     const double rb = b.radius_ratio * std::min(ri, rj);
     const double area = M_PI * rb * rb, polar = 0.5 * M_PI * rb * rb * rb * rb;
