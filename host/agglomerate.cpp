@@ -33,8 +33,7 @@ std::string number(double x, const char* format = "%.6g") {
 class PackingGrid {
  public:
   PackingGrid(Vec3 lo, double extent, double min_cell) : lo_(lo) {
-    n_ = std::max(1, static_cast<int>(std::floor(extent / min_cell)));
-    n_ = std::min(n_, 256);
+    n_ = static_cast<int>(std::clamp(std::floor(extent / min_cell), 1.0, 256.0));
     cell_ = extent / n_;
     if (!(cell_ >= min_cell)) cell_ = min_cell;  // extent <= 0 or n_ capped
     start_.assign(static_cast<std::size_t>(n_) * n_ * n_ + 1, 0);

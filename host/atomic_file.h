@@ -25,4 +25,8 @@ void commit_temporary(const std::string& tmp, const std::string& path);
 // Removes a temporary file after a failed write; never throws.
 void discard_temporary(const std::string& tmp) noexcept;
 
+// Removes the temporary files in `dir` left by writers that were killed (`*.tmp.<pid>` of a
+// process that no longer exists); returns how many. Never throws.
+int remove_stale_temporaries(const std::string& dir) noexcept;
+
 }  // namespace odem

@@ -26,6 +26,10 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Step numbers stay exact in a double (t = step dt) and far from overflowing a long.
+constexpr int64_t kMaxSteps = int64_t{1} << 53;
+// The kernels index particles with an int.
+constexpr int64_t kMaxParticles = std::numeric_limits<int>::max();
 
 // ---------------------------------------------------------------------------------------------
 // Text for messages
@@ -359,7 +363,7 @@ void read_simulation(const Table& root, SimulationConfig& config) {
   const Table sim =
       root.table("simulation", {"dt", "end_time", "steps", "gravity", "skin", "strict",
                                 "stop_kinetic_energy", "stop_after", "max_overlap",
-                                "guard_every"});
+                                "guard_every", "max_energy_growth", "outside_domain"});
   config.dt = sim.get("dt").number(kPositive);
   const auto end_time = sim.find("end_time");
   const auto steps = sim.find("steps");
@@ -367,6 +371,10 @@ void read_simulation(const Table& root, SimulationConfig& config) {
   if (!end_time && !steps) sim.fail("missing 'end_time' or 'steps' (give exactly one)");
   if (end_time) config.end_time = end_time->number(kPositive);
   if (steps) config.steps = steps->integer(1);
+  if (steps && config.steps > kMaxSteps) steps->fail("must be at most 2^53");
+  if (end_time && !(config.end_time / config.dt <= kMaxSteps))
+    end_time->fail("is " + format_number(config.end_time / config.dt) + " steps of dt = " +
+                   format_number(config.dt) + "; at most 2^53");
   if (const auto g = sim.find("gravity")) config.gravity = g->vec3();
   config.skin = sim.number_or("skin", 0.0, kNonNegative);
   if (const auto s = sim.find("strict")) config.strict = s->boolean();
@@ -374,6 +382,11 @@ void read_simulation(const Table& root, SimulationConfig& config) {
   config.stop_after = sim.number_or("stop_after", 0.0, kNonNegative);
   config.max_overlap = sim.number_or("max_overlap", config.max_overlap, kPositive);
   if (const auto every = sim.find("guard_every")) config.guard_every = every->integer(1);
+  config.max_energy_growth =
+      sim.number_or("max_energy_growth", config.max_energy_growth, kNonNegative);
+  if (const auto o = sim.find("outside_domain"))
+    config.outside_domain = choice(*o, {"stop", "delete"}) == 0 ? OutsideDomain::stop
+                                                                : OutsideDomain::remove;
 }
 
 // [prepare]: the bed this case starts from; it is made (and cached) before the particles are read.
@@ -555,6 +568,42 @@ void check_start_position(const SimulationConfig& config, std::size_t gid, Vec3 
   }
 }
 
+// `replicate = [nx, ny, nz]` tiles the block's particles nx x ny x nz times (as LAMMPS'
+// `replicate`), copy (i, j, k) shifted by (i dx, j dy, k dz); `replicate_spacing` gives
+// [dx, dy, dz], by default the extent of the particles, surfaces included (copies side by side).
+void replicate_particles(const Table& block, const Value& counts, ParticleFileData& data) {
+  int64_t n[3];
+  const std::vector<Value> c = counts.elements(3, "integers");
+  for (int a = 0; a < 3; ++a) n[a] = c[a].integer(1);
+  const double copies = static_cast<double>(n[0]) * n[1] * n[2];
+  if (copies * static_cast<double>(data.size()) > 1e8) counts.fail("more than 1e8 particles");
+  Vec3 lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    const Vec3 x = data.position[k];
+    const double r = data.radius[k];
+    lo = {std::min(lo.x, x.x - r), std::min(lo.y, x.y - r), std::min(lo.z, x.z - r)};
+    hi = {std::max(hi.x, x.x + r), std::max(hi.y, x.y + r), std::max(hi.z, x.z + r)};
+  }
+  Vec3 spacing = hi - lo;
+  if (const auto s = block.find("replicate_spacing")) {
+    const std::vector<Value> d = s->elements(3, "numbers");
+    spacing = {d[0].number(kPositive), d[1].number(kPositive), d[2].number(kPositive)};
+  }
+  const ParticleFileData one = data;
+  data = ParticleFileData{};
+  for (int64_t k = 0; k < n[2]; ++k)
+    for (int64_t j = 0; j < n[1]; ++j)
+      for (int64_t i = 0; i < n[0]; ++i) {
+        const Vec3 shift{i * spacing.x, j * spacing.y, k * spacing.z};
+        for (std::size_t p = 0; p < one.size(); ++p) {
+          data.position.push_back(one.position[p] + shift);
+          data.radius.push_back(one.radius[p]);
+          data.velocity.push_back(one.velocity[p]);
+          data.angular_velocity.push_back(one.angular_velocity[p]);
+        }
+      }
+}
+
 void read_particle_block(const Table& block, const fs::path& base_dir, SimulationConfig& config) {
   const int material = material_reference(block.get("material"), config);
   ParticleFileData data;
@@ -582,13 +631,41 @@ void read_particle_block(const Table& block, const fs::path& base_dir, Simulatio
   if (const auto v = block.find("velocity")) data.velocity = per_particle_vectors(*v, data.size());
   if (const auto w = block.find("angular_velocity"))
     data.angular_velocity = per_particle_vectors(*w, data.size());
+  if (const auto r = block.find("replicate"))
+    replicate_particles(block, *r, data);
+  else
+    block.forbid("replicate_spacing", "only together with 'replicate'");
 
-  for (std::size_t k = 0; k < data.size(); ++k) {
+  for (std::size_t k = 0; k < data.size(); ++k) {  // a replicated copy names its original
     check_start_position(config, config.particles.size(), data.position[k], data.radius[k],
-                         file ? *file : positions[k]);
+                         file ? *file : positions[k % positions.size()]);
     config.particles.add(material, data.radius[k], data.position[k], data.velocity[k],
                          data.angular_velocity[k]);
   }
+}
+
+// `added` more particles from the block at `at`: the case must stay within kMaxParticles.
+void check_particle_count(const SimulationConfig& config, int64_t added, const Value& at) {
+  if (added > kMaxParticles - static_cast<int64_t>(config.particles.size()))
+    at.fail("more than " + std::to_string(kMaxParticles) +
+            " particles in all (the engine's limit)");
+}
+
+// The generator lays out whole layers of lattice sites (pitch 1.05 diameter_max) and counts the
+// layers: a region so wide or so high that they would take gigabytes or overflow is refused (the
+// paper's bed is 85 sites across and 190 layers high).
+constexpr double kMaxLatticeSitesAcross = 2000, kMaxLatticeLayers = 1e9;
+
+void check_lattice_extent(const Value& region, double width, double height, double diameter_max) {
+  const double pitch = kGrainLatticePitch * diameter_max;
+  if (!(width / pitch <= kMaxLatticeSitesAcross))
+    region.fail("the region is " + format_number(std::floor(width / pitch)) +
+                " lattice sites (1.05 diameter_max) wide; at most " +
+                format_number(kMaxLatticeSitesAcross));
+  if (!(height / pitch <= kMaxLatticeLayers))
+    region.fail("the region is " + format_number(std::floor(height / pitch)) +
+                " lattice layers (1.05 diameter_max) high; at most " +
+                format_number(kMaxLatticeLayers));
 }
 
 // [[random_grains]]: grains on a jittered lattice in a region (host/grain_generator.h).
@@ -597,6 +674,7 @@ void read_random_grains_block(const Table& block, SimulationConfig& config) {
   RandomGrainsSpec spec;
   const Value count = block.get("count");
   spec.count = count.integer(1);
+  check_particle_count(config, spec.count, count);
   const Value mean = block.get("diameter_mean");
   spec.diameter_mean = mean.number(kPositive);
   spec.diameter_std = block.number_or("diameter_std", 0.0, kNonNegative);
@@ -610,6 +688,12 @@ void read_random_grains_block(const Table& block, SimulationConfig& config) {
   if (spec.diameter_mean < spec.diameter_min || spec.diameter_mean > spec.diameter_max)
     mean.fail("must be in [diameter_min, diameter_max] = [" + format_number(spec.diameter_min) +
               ", " + format_number(spec.diameter_max) + "]");
+  // Drawn by rejection from the truncated Gaussian: one much wider than [min, max] is uniform
+  // there in effect and takes ~std / (max - min) draws per grain (forever when min = max).
+  const double widest_std = 10.0 * (spec.diameter_max - spec.diameter_min);
+  if (spec.diameter_std > widest_std)
+    block.get("diameter_std")
+        .fail("must be at most 10 (diameter_max - diameter_min) = " + format_number(widest_std));
   const Value region = block.get("region");
   if (choice(region, {"cylinder", "box"}) == 0) {
     for (const char* key : {"min", "max"}) block.forbid(key, "not used by a cylinder region");
@@ -622,11 +706,14 @@ void read_random_grains_block(const Table& block, SimulationConfig& config) {
     const Value z_max = block.get("z_max");
     spec.z_max = z_max.number();
     if (!(spec.z_min < spec.z_max)) z_max.fail("z_min must be < z_max");
+    check_lattice_extent(region, 2.0 * spec.radius, spec.z_max - spec.z_min, spec.diameter_max);
   } else {
     for (const char* key : {"center", "radius", "z_min", "z_max"})
       block.forbid(key, "not used by a box region");
     spec.region = RandomGrainsSpec::Region::box;
     read_box(block, "min", spec.box_min, spec.box_max);
+    const Vec3 extent = spec.box_max - spec.box_min;
+    check_lattice_extent(region, std::max(extent.x, extent.y), extent.z, spec.diameter_max);
   }
   const auto v = block.find("velocity");
   const Vec3 velocity = v ? v->vec3() : Vec3{0, 0, 0};
@@ -644,6 +731,11 @@ void read_random_grains_block(const Table& block, SimulationConfig& config) {
   }
 }
 
+// An agglomerate is a dense packing (the paper's: 0.51). Far below this its grains hardly touch:
+// the generator's rattler pass would glue them together one group at a time (each pass over all
+// pairs) and its cell grid would span mostly empty space.
+constexpr double kAgglomerateMinPackingFraction = 0.1;
+
 // [[agglomerate]]: a bonded, packed sphere of grains (host/agglomerate.h).
 void read_agglomerate_block(const Table& block, SimulationConfig& config) {
   const int material = material_reference(block.get("material"), config);
@@ -651,6 +743,7 @@ void read_agglomerate_block(const Table& block, SimulationConfig& config) {
   spec.density = config.materials[material].density;
   const Value grains = block.get("grains");
   spec.grains = grains.integer(1);
+  check_particle_count(config, spec.grains, grains);
   spec.grain_radius = block.get("grain_radius").number(kPositive);
   const Value diameter = block.get("diameter");
   spec.diameter = diameter.number(kPositive);
@@ -658,6 +751,10 @@ void read_agglomerate_block(const Table& block, SimulationConfig& config) {
     diameter.fail("must be > 2 grain_radius = " + format_number(2.0 * spec.grain_radius));
   const double phi =
       static_cast<double>(spec.grains) * std::pow(spec.grain_radius / (0.5 * spec.diameter), 3);
+  if (!(phi >= kAgglomerateMinPackingFraction))
+    grains.fail("packing fraction grains * grain_radius^3 / (diameter/2)^3 = " +
+                format_number(phi) + " is below " + format_number(kAgglomerateMinPackingFraction) +
+                ": the grains would hardly touch (lower the diameter)");
   if (phi > kAgglomerateMaxPackingFraction)
     grains.fail("packing fraction grains * grain_radius^3 / (diameter/2)^3 = " +
                 format_number(phi) + " is above " +
@@ -709,7 +806,8 @@ void read_agglomerate_block(const Table& block, SimulationConfig& config) {
 // in file order.
 void read_particles(const Table& root, const fs::path& base_dir, SimulationConfig& config) {
   const auto blocks = root.tables(
-      "particles", {"material", "file", "position", "radius", "velocity", "angular_velocity"});
+      "particles", {"material", "file", "position", "radius", "velocity", "angular_velocity",
+                    "replicate", "replicate_spacing"});
   for (const Table& block : blocks) read_particle_block(block, base_dir, config);
   for (const Table& block : root.tables(
            "random_grains", {"material", "count", "diameter_mean", "diameter_std", "diameter_min",

@@ -102,6 +102,12 @@ struct AnalysisSpec {
   double container_radius = 0.0;  // bed radius (m)
 };
 
+// What happens to a particle whose centre leaves [domain] (simulation.outside_domain).
+enum class OutsideDomain {
+  stop,    // the run stops (exit code 3)
+  remove,  // "delete": the particle is removed for good, its bonds break, the run goes on
+};
+
 struct OutputSpec {
   std::string dir = "out";
   double snapshot_every = 0.0;  // s of simulated time; 0 = only the final snapshot
@@ -130,6 +136,14 @@ struct SimulationConfig {
   // (unstable time step or impact too fast for the stiffness), checked every guard_every steps.
   double max_overlap = 0.5;
   long guard_every = 100;
+  // Guard: stop when the total energy (kinetic, gravitational, elastic) exceeds the lowest value
+  // seen at a check by more than this fraction of it: a scene without energy input (fixed walls,
+  // gravity, dissipative contacts, bonds) cannot gain energy, an unstable time step does. Not
+  // 0.01: the tangential spring, whose stiffness follows the overlap, gains energy transiently
+  // in a sticking impact (+1.7 % in Chung & Ooi's Test 6 at mu = 0.4, ~9 % at mu = 1 for a lone
+  // spinning sphere). Checked every guard_every steps; 0 = off.
+  double max_energy_growth = 0.05;
+  OutsideDomain outside_domain = OutsideDomain::stop;
 
   std::vector<Material> materials;
   std::vector<MaterialPair> pairs;

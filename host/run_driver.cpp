@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <csignal>
 #include <filesystem>
+#include <limits>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include "agglomerate.h"
 #include "atomic_file.h"
 #include "crater_analysis.h"
+#include "device_info.h"
 #include "errors.h"
 #include "run_output.h"
 #include "simulation.h"
@@ -31,6 +33,8 @@ std::string device_description() {
     s << "host (initial device; offload build running its CPU path)";
   else
     s << "device " << execution_device() << " of " << omp_get_num_devices();
+  const std::string name = offload_device_name(execution_device());
+  if (!execution_device_is_host() && !name.empty()) s << " (" << name << ")";
 #else
   s << "host (" << omp_get_max_threads() << " OpenMP threads)";
 #endif
@@ -40,7 +44,9 @@ std::string device_description() {
 // Steps between events given a period in simulated seconds (0 = never).
 long period_in_steps(double period, double dt) {
   if (period <= 0.0) return 0;
-  return std::max(1L, std::lround(period / dt));
+  const double steps = period / dt;
+  if (steps >= 9e18) return std::numeric_limits<long>::max();  // never, within any run
+  return std::max(1L, std::lround(steps));
 }
 
 class ProgressLine {
@@ -118,6 +124,31 @@ void draw_figures(const std::string& dir, bool quiet) {
                       "(bash tests/setup.sh installs them); every other output is written");
 }
 
+// A guard stopped the run: the state at that step as failure_checkpoint.h5 (the format of
+// checkpoint.h5, which stays the last good one) and what tripped as failure.json, both written
+// atomically. A failure to write them is reported, and the guard's exit code stays.
+void write_failure_report(const Simulation& sim, const GuardError& e, const std::string& dir) {
+  const GuardReport& r = e.report;
+  nlohmann::json particles = nlohmann::json::array();
+  for (const GuardParticle& p : r.particles)
+    particles.push_back({{"id", p.id},
+                         {"position", vec_json(p.position)},
+                         {"velocity", vec_json(p.velocity)},
+                         {"radius", p.radius}});
+  nlohmann::json report = {{"guard", r.guard},     {"step", r.step},
+                           {"time", r.time},       {"quantity", r.quantity},
+                           {"value", r.value},     {"limit", r.limit},
+                           {"particles", particles}, {"message", e.what()},
+                           {"checkpoint", "failure_checkpoint.h5"}};
+  if (!r.wall.empty()) report["wall"] = r.wall;
+  try {
+    sim.save_checkpoint(dir + "/failure_checkpoint.h5");
+    write_file_atomically(dir + "/failure.json", report.dump(2) + "\n");
+  } catch (const OutputError& o) {
+    std::fprintf(stderr, "odem: the failure report could not be written: %s\n", o.what());
+  }
+}
+
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void remember_signal(int s) { g_signal = s; }
 
@@ -162,8 +193,14 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
     if (config.strict) throw InputError(w + " (strict mode)");
     if (!options.quiet) std::fprintf(stderr, "odem: warning: %s\n", w.c_str());
   }
+  // From here on SIGINT/SIGTERM end the run cleanly: one during the set-up is acted on at the
+  // first chunk of steps (checkpoint, exit 130).
+  const SignalGuard signals;
   const std::string& dir = config.output.dir;
   ensure_directory(dir);
+  for (const char* stale : {"failure.json", "failure_checkpoint.h5"})  // from an earlier attempt
+    std::filesystem::remove(dir + "/" + stale);
+  remove_stale_temporaries(dir);  // half-written files of a run that was killed
   if (!options.quiet)
     for (const AgglomerateReport& a : config.agglomerates)
       std::fprintf(stderr, "%s", describe_agglomerate(a).c_str());
@@ -190,7 +227,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   const long track_period = config.output.track_every;
   const long checkpoint_period = period_in_steps(config.output.checkpoint_every, config.dt);
   SnapshotSeries snapshots(dir);
-  if (resuming) snapshots.adopt_existing(resume_step, config.dt, config.particles.size());
+  if (resuming) snapshots.adopt_existing(resume_step, config.dt);
   SeriesWriter series(dir, resume_step);
   std::unique_ptr<TimeseriesWriter> timeseries;
   if (!config.output.track.empty())
@@ -222,7 +259,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   ProgressLine progress(!options.quiet, config.output.progress_every, total,
                         config.particles.size());
   double stepping_seconds = 0.0;
-  const SignalGuard signals;
+  bool warned_removal = !sim.removed().empty();  // a resumed run warned before
   if (!resuming) {
     write_events(0);
     // The crater analysis of a resumed run needs the bed before impact: snapshot 0.
@@ -236,8 +273,23 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
     next = std::min(next, (sim.step() / track_period + 1) * track_period);
     const long chunk = std::min(next - sim.step(), 1000L);
     const double t0 = omp_get_wtime();
-    sim.advance(chunk);
+    try {
+      sim.advance(chunk);
+    } catch (const GuardError& e) {
+      write_failure_report(sim, e, dir);
+      throw;
+    }
     stepping_seconds += omp_get_wtime() - t0;
+    if (!warned_removal && !sim.removed().empty()) {
+      warned_removal = true;
+      if (!options.quiet)
+        std::fprintf(stderr,
+                     "odem: warning: step %lld: particle %lld left the domain and was removed "
+                     "(simulation.outside_domain = \"delete\"); summary.json counts the removed "
+                     "particles\n",
+                     static_cast<long long>(sim.removed().front().step),
+                     static_cast<long long>(sim.removed().front().id));
+    }
     write_events(sim.step());
     progress.update(sim.step(), sim.time());
     if (sim.step() % track_period == 0 && at_rest()) break;
@@ -281,6 +333,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
                           {"total", ke.total_kinetic()}}},
       {"counts",
        {{"particles", config.particles.size()},
+        {"removed_particles", sim.removed().size()},
         {"contacts", sim.contact_count()},
         {"wall_contacts", sim.wall_contact_count()},
         {"neighbour_pairs", k.pairs},

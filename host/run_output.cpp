@@ -69,14 +69,15 @@ void write_summary(const std::string& path, const nlohmann::json& summary) {
 
 SnapshotSeries::SnapshotSeries(std::string dir) : dir_(std::move(dir)) { ensure_directory(dir_); }
 
-void SnapshotSeries::adopt_existing(long max_step, double dt, std::size_t particles) {
+void SnapshotSeries::adopt_existing(long max_step, double dt) {
   std::vector<SnapshotInfo> found;
   for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
     const std::string name = entry.path().filename().string();
     long step = -1;
     if (std::sscanf(name.c_str(), "snapshot_%ld.h5", &step) != 1 || name != file_name(step))
       continue;
-    if (step <= max_step) found.push_back({name, step * dt, step, particles});
+    if (step <= max_step)  // each file's own count: particles may have been removed since
+      found.push_back({name, step * dt, step, read_snapshot(join(dir_, name)).size()});
   }
   std::sort(found.begin(), found.end(),
             [](const SnapshotInfo& a, const SnapshotInfo& b) { return a.step < b.step; });

@@ -79,8 +79,9 @@ class SnapshotSeries {
   const SnapshotInfo& write(const ParticleState& state, double time, long step,
                             const BondState* bonds = nullptr);
 
-  // Takes over the snapshots of an interrupted run up to `max_step` (time = step * dt).
-  void adopt_existing(long max_step, double dt, std::size_t particles);
+  // Takes over the snapshots of an interrupted run up to `max_step` (time = step * dt), each
+  // with the particle count it holds.
+  void adopt_existing(long max_step, double dt);
 
   static std::string file_name(long step);  // "snapshot_000000042.h5"
   const std::string& dir() const { return dir_; }

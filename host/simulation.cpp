@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <type_traits>
@@ -84,10 +86,14 @@ class WallHistory {
     return {f_[0].data(), f_[1].data(), f_[2].data(), f_[3].data(),
             f_[4].data(), f_[5].data(), touching_.data()};
   }
-  void permute(const int32_t* order) {
-    for (auto& a : f_) permute_segments(a, scratch_d_, order);
-    permute_segments(touching_, scratch_t_, order);
+  // Follows the particles' permutation; those past `kept` were removed.
+  void permute(const int32_t* order, int kept) {
+    for (auto& a : f_) permute_segments(a, scratch_d_, order, kept);
+    permute_segments(touching_, scratch_t_, order, kept);
+    n_ = kept;
   }
+  // After the arrays were replaced (checkpoint): n particles per wall.
+  void adopt_particle_count(int n) { n_ = n; }
   const uint8_t* touching() const { return touching_.data(); }
   template <class F>
   void for_each_array(F&& f) {
@@ -102,11 +108,12 @@ class WallHistory {
 
  private:
   template <class T>
-  void permute_segments(DeviceArray<T>& a, DeviceArray<T>& scratch, const int32_t* order) {
-    scratch.resize(a.size());
+  void permute_segments(DeviceArray<T>& a, DeviceArray<T>& scratch, const int32_t* order,
+                        int kept) {
+    scratch.resize(static_cast<std::size_t>(n_walls_) * kept);
     for (int w = 0; w < n_walls_; ++w)
-      gather_by_order(scratch.data() + static_cast<std::size_t>(w) * n_,
-                      a.data() + static_cast<std::size_t>(w) * n_, order, n_);
+      gather_by_order(scratch.data() + static_cast<std::size_t>(w) * kept,
+                      a.data() + static_cast<std::size_t>(w) * n_, order, kept);
     a.swap(scratch);
   }
   int n_walls_ = 0, n_ = 0;
@@ -120,6 +127,29 @@ double largest_radius(const ParticleSpec& p) {
   double r = 0.0;
   for (double x : p.radius) r = std::max(r, x);
   return r;
+}
+
+// Writes "(x, y, z)".
+std::ostream& put(std::ostream& o, Vec3 v) {
+  return o << "(" << v.x << ", " << v.y << ", " << v.z << ")";
+}
+
+// Host values as a checkpoint blob (raw bytes, like the device arrays) and back.
+template <class T>
+std::vector<uint8_t> blob_of(const std::vector<T>& values) {
+  std::vector<uint8_t> blob(values.size() * sizeof(T));
+  if (!blob.empty()) std::memcpy(blob.data(), values.data(), blob.size());
+  return blob;
+}
+
+template <class T>
+std::vector<T> values_of(const std::vector<uint8_t>& blob, const std::string& name,
+                         const std::string& path) {
+  if (blob.size() % sizeof(T) != 0)
+    throw InputError("checkpoint " + path + ": array '" + name + "' has a broken length");
+  std::vector<T> values(blob.size() / sizeof(T));
+  if (!blob.empty()) std::memcpy(values.data(), blob.data(), blob.size());
+  return values;
 }
 
 }  // namespace
@@ -147,6 +177,11 @@ struct Simulation::Impl {
   DeviceArray<int32_t> bond_of_slot;
   DeviceArray<int64_t> tracked_ids;
   DeviceArray<double> tracked_values;
+  // Guard state kept by checkpoints: the energy guard's reference and start value (J), and the
+  // particles removed so far.
+  double energy_reference = std::numeric_limits<double>::quiet_NaN();
+  double energy_at_start = std::numeric_limits<double>::quiet_NaN();
+  std::vector<RemovedParticle> removed;
 
   explicit Impl(const SimulationConfig& c) : cfg(c) {
     const int n = static_cast<int>(cfg.particles.size());
@@ -164,16 +199,18 @@ struct Simulation::Impl {
     walls.resize(w.size());
     walls.upload(w.data(), w.size());
     wall_history.resize(static_cast<int>(w.size()), n);
+    index_of_gid.resize(n);
     setup_bonds();
     rebuild(/*carry_history=*/false);
     compute_forces(/*dt=*/0.0, /*kick=*/false);  // F(t0) for the first half-kick; no history
+    if (cfg.max_energy_growth > 0.0) check_energy();  // the reference: the energy at start
   }
 
   void setup_grid(double r_max) {
     const double cell = 2.0 * r_max + skin;
     const Vec3 lo = cfg.domain_min, hi = cfg.domain_max;
     auto cells_along = [&](double a, double b) {
-      return std::max(1, static_cast<int>(std::ceil((b - a) / cell)));
+      return std::max(1.0, std::ceil((b - a) / cell));  // a double: checked before the cast
     };
     grid.lo_x = lo.x; grid.lo_y = lo.y; grid.lo_z = lo.z;
     grid.inv_cell = 1.0 / cell;
@@ -254,25 +291,66 @@ struct Simulation::Impl {
 
   bool has_bonds() const { return bonds.size() > 0; }
 
-  // Stops the run with the first offending particle: non-finite state or outside the domain.
-  void check_particles() {
-    const ParticleView p = particles.view();
-    const Vec3 lo = cfg.domain_min, hi = cfg.domain_max;
-    const GuardResult g = find_bad_particle(p, lo, hi);
-    if (g.count == 0) return;
-    const ParticleState s = download();
-    const int64_t id = g.first_gid;
-    const Vec3 x = s.position[id], v = s.velocity[id];
+  DomainBox domain() const { return {cfg.domain_min, cfg.domain_max}; }
+
+  // A guard report of the current step.
+  GuardReport report(const char* guard, const char* quantity, double value, double limit) const {
+    GuardReport r;
+    r.guard = guard;
+    r.step = step;
+    r.time = step * cfg.dt;
+    r.quantity = quantity;
+    r.value = value;
+    r.limit = limit;
+    return r;
+  }
+
+  // The particle at storage index i, for a guard report (a few scalars from the device).
+  GuardParticle particle_at(int i) {
+    GuardParticle g;
+    particles.gid().download(&g.id, 1, i);
+    auto value = [&](int field) {
+      double v = 0.0;
+      particles.field(field).download(&v, 1, i);
+      return v;
+    };
+    g.position = {value(kPosX), value(kPosY), value(kPosZ)};
+    g.velocity = {value(kVelX), value(kVelY), value(kVelZ)};
+    g.radius = value(kRadius);
+    return g;
+  }
+
+  // The particle guards, at every rebuild before the sort (which needs finite positions): a
+  // non-finite state always stops the run; a particle outside the domain stops it as well, unless
+  // outside_domain = remove. Returns how many particles are outside (to be removed).
+  long check_particles() {
+    const ParticleCheck c = check_particle_states(particles.view(), domain());
+    if (c.non_finite > 0)
+      stop_for_particle("non_finite", "particles with a non-finite position, velocity or spin",
+                        c.non_finite, c.first_non_finite,
+                        ". A non-finite state usually means dt is too large for the stiffest "
+                        "contact (see the time-step check)");
+    if (c.outside > 0 && cfg.outside_domain == OutsideDomain::stop)
+      stop_for_particle("outside_domain", "particles outside the domain", c.outside,
+                        c.first_outside,
+                        " (simulation.outside_domain = \"delete\" removes such particles instead)");
+    return c.outside;
+  }
+
+  [[noreturn]] void stop_for_particle(const char* guard, const char* what, long count,
+                                      int64_t first, const char* advice) {
+    GuardReport r = report(guard, what, static_cast<double>(count), 0.0);
+    r.particles.push_back(particle_at(storage_index(particles.view(), first)));
+    const GuardParticle& g = r.particles.front();
     std::ostringstream m;
     m.precision(6);
-    m << "step " << step << " (t = " << step * cfg.dt << " s): " << g.count
-      << " particle(s) with a non-finite state or outside the domain; first: particle " << id
-      << " at (" << x.x << ", " << x.y << ", " << x.z << ") m, velocity (" << v.x << ", " << v.y
-      << ", " << v.z << ") m/s; domain (" << lo.x << ", " << lo.y << ", " << lo.z << ") .. ("
-      << hi.x << ", " << hi.y << ", " << hi.z << ")";
-    if (!std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z))
-      m << ". A non-finite state usually means dt is too large for the stiffest contact";
-    throw RunError(m.str());
+    m << "step " << step << " (t = " << r.time << " s): " << what << ": " << count
+      << "; first: particle " << first << " at ";
+    put(m, g.position) << " m, velocity ";
+    put(m, g.velocity) << " m/s; domain ";
+    put(m, cfg.domain_min) << " .. ";
+    put(m, cfg.domain_max) << advice;
+    throw GuardError(m.str(), r);
   }
 
   // Stops the run when a contact overlaps beyond cfg.max_overlap of the smaller radius.
@@ -280,34 +358,93 @@ struct Simulation::Impl {
     const OverlapReport o =
         largest_overlap(particles.view(), neighbors.view(), walls.data(), static_cast<int>(walls.size()));
     if (o.ratio <= cfg.max_overlap) return;
-    int64_t gid_a = 0, gid_b = 0;
-    particles.gid().download(&gid_a, 1, o.where);
-    if (o.with >= 0) particles.gid().download(&gid_b, 1, o.with);
+    GuardReport r = report("overlap", "overlap / smaller radius", o.ratio, cfg.max_overlap);
+    r.particles.push_back(particle_at(o.where));
+    if (o.with >= 0) r.particles.push_back(particle_at(o.with));
+    else r.wall = cfg.walls[-o.with - 1].name;
     std::ostringstream m;
     m.precision(4);
-    m << "step " << step << " (t = " << step * cfg.dt << " s): particle " << gid_a
-      << (o.with >= 0 ? " and particle " + std::to_string(gid_b)
-                      : " and " + cfg.walls[-o.with - 1].name)
+    m << "step " << step << " (t = " << r.time << " s): particle " << r.particles[0].id
+      << (o.with >= 0 ? " and particle " + std::to_string(r.particles[1].id) : " and " + r.wall)
       << " overlap by " << o.ratio << " of the smaller radius (limit simulation.max_overlap = "
       << cfg.max_overlap << "): the time step is too large for this impact speed and stiffness "
       << "(see the time-step check), or particles were placed inside each other";
-    throw RunError(m.str());
+    throw GuardError(m.str(), r);
+  }
+
+  // g.c for the domain corner c lowest along g: the datum of the guard's potential energy.
+  double lowest_corner_potential() const {
+    const Vec3 g = cfg.gravity, lo = cfg.domain_min, hi = cfg.domain_max;
+    return std::max(g.x * lo.x, g.x * hi.x) + std::max(g.y * lo.y, g.y * hi.y) +
+           std::max(g.z * lo.z, g.z * hi.z);
+  }
+
+  double total_energy() {
+    const MechanicalEnergy e = particle_and_contact_energy(
+        particles.view(), neighbors.view(), neighbors.history().view(), shares.touching(),
+        walls.data(), static_cast<int>(walls.size()), wall_history.view(), params.data(),
+        n_materials, cfg.gravity, lowest_corner_potential());
+    const double bond_energy = has_bonds() ? bond_elastic_energy(particles.view(), bonds.view()) : 0.0;
+    return e.kinetic + e.rotational + e.gravitational + e.elastic + bond_energy;
+  }
+
+  // The energy guard. A scene without energy input only loses energy, so the reference is the
+  // lowest total energy at a check so far (it follows dissipation, broken bonds and removed
+  // particles); the run stops when the energy exceeds it by more than max_energy_growth of it,
+  // plus 1e-12 of the energy at the start so that a scene at rest never trips on round-off.
+  void check_energy() {
+    const double e = total_energy();
+    if (!std::isfinite(e)) check_particles();  // names a non-finite particle if there is one
+    if (std::isnan(energy_reference)) energy_at_start = energy_reference = e;
+    if (e < energy_reference) energy_reference = e;
+    const double limit =
+        energy_reference * (1.0 + cfg.max_energy_growth) + 1e-12 * std::fabs(energy_at_start);
+    if (e <= limit) return;
+    const LargestKinetic k = largest_kinetic_energy(particles.view());
+    GuardReport r = report("energy_growth", "total energy (J)", e, limit);
+    r.particles.push_back(particle_at(k.where));
+    const GuardParticle& g = r.particles.front();
+    std::ostringstream m;
+    m.precision(6);
+    m << "step " << step << " (t = " << r.time << " s): the total energy (kinetic, "
+      << "gravitational, elastic) is " << e << " J, above its lowest value so far, "
+      << energy_reference << " J, by more than simulation.max_energy_growth = "
+      << cfg.max_energy_growth << " of it; particle " << g.id
+      << " has the largest kinetic energy, " << k.energy << " J, velocity ";
+    put(m, g.velocity) << " m/s at ";
+    put(m, g.position) << " m. A scene without energy input cannot gain energy: dt is likely "
+                       << "too large for the stiffest contact or bond (see the time-step check)";
+    throw GuardError(m.str(), r);
+  }
+
+  // The particles the sort put past `kept` (outside the domain, outside_domain = remove) are
+  // recorded, forgotten by index_of_gid and dropped from the arrays for good.
+  void drop_removed(int kept) {
+    const int n = particles.size();
+    std::vector<int64_t> ids(n - kept);
+    particles.gid().download(ids.data(), ids.size(), kept);
+    for (int64_t id : ids) removed.push_back({id, step});
+    forget_particles(particles.gid().data(), kept, n, index_of_gid.data());
+    particles.resize(kept);
   }
 
   void rebuild(bool carry_history) {
     const double t0 = omp_get_wtime();
-    check_particles();
-    sorter.sort(grid, particles.view());
+    const long outside = check_particles();
+    const DomainBox box = domain();
+    sorter.sort(grid, particles.view(), outside > 0 ? &box : nullptr);
     const int32_t* order = sorter.order();
     permuter.apply(particles, order);
-    wall_history.permute(order);
+    const int kept = particles.size() - static_cast<int>(outside);
+    if (outside > 0) drop_removed(kept);
+    wall_history.permute(order, kept);
     const long pairs = neighbors.build(grid, sorter.cell_start(), particles.view(), skin, order,
                                        carry_history);
     shares.resize(pairs);
-    index_of_gid.resize(particles.size());
     index_particles_by_gid(particles.view(), index_of_gid.data());
     if (has_bonds()) {
       refresh_bond_ends(bonds.view(), index_of_gid.data());
+      if (outside > 0) counters.broken_bonds += break_bonds_of_removed(bonds.view(), step);
       bond_of_slot.resize(pairs);
       find_bonds_of_slots(particles.view(), neighbors.view(), bonds.view(), bonds.by_gid_start(),
                           bonds.by_gid_entry(), bond_of_slot.data());
@@ -376,7 +513,7 @@ struct Simulation::Impl {
   void save_checkpoint(const std::string& path) {
     CheckpointData data;
     data.integers = {{"step", step},
-                     {"particles", particles.size()},
+                     {"particles", static_cast<int64_t>(cfg.particles.size())},
                      {"bonds", bonds.size()},
                      {"walls", static_cast<int64_t>(walls.size())},
                      {"rebuilds", counters.rebuilds},
@@ -387,21 +524,26 @@ struct Simulation::Impl {
       array.download(reinterpret_cast<std::remove_reference_t<decltype(*array.data())>*>(blob.data()),
                      array.size());
     });
+    data.blobs["guards.energy"] = blob_of(std::vector<double>{energy_reference, energy_at_start});
+    data.blobs["guards.removed"] = blob_of(removed);
     write_checkpoint_file(path, data);
   }
 
   void load_checkpoint(const std::string& path) {
     std::vector<std::string> names;
     for_each_state_array([&](const std::string& name, auto&) { names.push_back(name); });
-    const CheckpointData data = read_checkpoint_file(
-        path, {"step", "particles", "bonds", "walls", "rebuilds", "broken_bonds"}, names);
+    // The guards' state came with a later version of the format: a checkpoint without it
+    // resumes with no removed particles and the energy reference taken at the next check.
+    const CheckpointData data =
+        read_checkpoint_file(path, {"step", "particles", "bonds", "walls", "rebuilds", "broken_bonds"},
+                             names, {"guards.energy", "guards.removed"});
     auto expect = [&](const char* what, int64_t here) {
       if (data.integers.at(what) != here)
         throw InputError("checkpoint " + path + " has " + std::to_string(data.integers.at(what)) +
                          " " + what + ", the case has " + std::to_string(here) +
                          ": it belongs to another case");
     };
-    expect("particles", particles.size());
+    expect("particles", static_cast<int64_t>(cfg.particles.size()));
     expect("bonds", bonds.size());
     expect("walls", static_cast<int64_t>(walls.size()));
     for_each_state_array([&](const std::string& name, auto& array) {
@@ -413,7 +555,18 @@ struct Simulation::Impl {
       array.upload(reinterpret_cast<const T*>(blob.data()), array.size());
     });
     particles.adopt_sizes();
+    wall_history.adopt_particle_count(particles.size());
     neighbors.adopt_sizes();
+    if (data.blobs.count("guards.energy")) {
+      const std::vector<double> energy =
+          values_of<double>(data.blobs.at("guards.energy"), "guards.energy", path);
+      if (energy.size() != 2)
+        throw InputError("checkpoint " + path + ": array 'guards.energy' has a broken length");
+      energy_reference = energy[0];
+      energy_at_start = energy[1];
+    }
+    if (data.blobs.count("guards.removed"))
+      removed = values_of<RemovedParticle>(data.blobs.at("guards.removed"), "guards.removed", path);
     step = data.integers.at("step");
     counters.rebuilds = data.integers.at("rebuilds");
     counters.broken_bonds = data.integers.at("broken_bonds");
@@ -429,7 +582,10 @@ struct Simulation::Impl {
       if (max_disp2 > half_skin2 || rebuild_requested) rebuild(/*carry_history=*/true);
       compute_forces(cfg.dt, /*kick=*/true);
       ++step;
-      if (cfg.guard_every > 0 && step % cfg.guard_every == 0) check_overlaps();
+      if (cfg.guard_every > 0 && step % cfg.guard_every == 0) {
+        check_overlaps();
+        if (cfg.max_energy_growth > 0.0) check_energy();
+      }
     }
   }
 
@@ -476,15 +632,19 @@ struct Simulation::Impl {
 
 ParticleState Simulation::download(const std::vector<int64_t>& ids) const {
   Impl& s = *impl_;
-  const int count = static_cast<int>(ids.size());
+  std::vector<int64_t> live;
+  for (int64_t id : ids) {
+    if (id < 0 || id >= static_cast<int64_t>(s.cfg.particles.size()))
+      throw InputError("particle id " + std::to_string(id) + " does not exist");
+    const auto gone = [id](const RemovedParticle& r) { return r.id == id; };
+    if (std::none_of(s.removed.begin(), s.removed.end(), gone)) live.push_back(id);
+  }
+  const int count = static_cast<int>(live.size());
   ParticleState out;
   out.resize(count);
   if (count == 0) return out;
-  for (int64_t id : ids)
-    if (id < 0 || id >= s.particles.size())
-      throw InputError("particle id " + std::to_string(id) + " does not exist");
   s.tracked_ids.resize(count);
-  s.tracked_ids.upload(ids.data(), count);
+  s.tracked_ids.upload(live.data(), count);
   s.tracked_values.resize(static_cast<std::size_t>(count) * kTrackedValues);
   gather_tracked(s.particles.view(), s.index_of_gid.data(), s.tracked_ids.data(), count,
                  s.tracked_values.data());
@@ -492,7 +652,7 @@ ParticleState Simulation::download(const std::vector<int64_t>& ids) const {
   s.tracked_values.download(v.data(), v.size());
   for (int k = 0; k < count; ++k) {
     const double* o = v.data() + static_cast<std::size_t>(k) * kTrackedValues;
-    out.id[k] = ids[k];
+    out.id[k] = live[k];
     out.position[k] = {o[0], o[1], o[2]};
     out.velocity[k] = {o[3], o[4], o[5]};
     out.angular_velocity[k] = {o[6], o[7], o[8]};
@@ -523,6 +683,10 @@ EnergyReport Simulation::kinetic_energy() const {
 double Simulation::gravitational_energy() const {
   return odem::gravitational_energy(impl_->particles.view(), impl_->cfg.gravity);
 }
+
+double Simulation::total_energy() const { return impl_->total_energy(); }
+double Simulation::energy_reference() const { return impl_->energy_reference; }
+const std::vector<RemovedParticle>& Simulation::removed() const { return impl_->removed; }
 
 long Simulation::contact_count() const {
   return count_nonzero(impl_->shares.touching(), impl_->neighbors.pairs());

@@ -4,18 +4,52 @@
 //   sim.advance(1000);           // 1000 steps of dt, all on the device
 //   ParticleState s = sim.download();   // host copy in global-id order (output, analysis)
 //
-// Per step: kick+drift (returns max displacement) -> rebuild if > skin/2 (cell sort, reorder,
-// Verlet list, history carried over) -> pair forces -> bond forces (if any) -> partner and bond
-// shares + walls + gravity + kick.
+// Per step: kick+drift (returns max displacement) -> rebuild if > skin/2 (particle guards, cell
+// sort, reorder, removal of particles that left the domain, Verlet list, history carried over) ->
+// pair forces -> bond forces (if any) -> partner and bond shares + walls + gravity + kick; every
+// simulation.guard_every steps the overlap and energy guards.
 #pragma once
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config.h"
+#include "errors.h"
 #include "particle_state.h"
 
 namespace odem {
+
+// A particle as a guard reports it (failure.json).
+struct GuardParticle {
+  int64_t id = 0;
+  Vec3 position{0, 0, 0}, velocity{0, 0, 0};
+  double radius = 0.0;
+};
+
+// What a run guard found. `step` counts the steps completed when it tripped (the particle guards
+// run inside the next step, after its drift).
+struct GuardReport {
+  std::string guard;     // "non_finite", "outside_domain", "overlap" or "energy_growth"
+  long step = 0;
+  double time = 0.0;     // step * dt (s)
+  std::string quantity;  // what tripped, with `value` and its `limit`
+  double value = 0.0, limit = 0.0;
+  std::vector<GuardParticle> particles;  // the particles it names
+  std::string wall;      // the wall of an overlap with a wall, else empty
+};
+
+// A run guard stopped the run (exit code 3): the message, and the report for failure.json.
+struct GuardError : RunError {
+  GuardError(const std::string& message, GuardReport r) : RunError(message), report(std::move(r)) {}
+  GuardReport report;
+};
+
+// A particle removed because it left the domain (simulation.outside_domain = "delete").
+struct RemovedParticle {
+  int64_t id;
+  int64_t step;  // steps completed when it was found outside
+};
 
 struct RunCounters {
   long rebuilds = 0;       // neighbour-list builds (the initial one included)
@@ -47,10 +81,20 @@ class Simulation {
   const SimulationConfig& config() const;
 
   ParticleState download() const;
-  // Only the named particles (global ids), in the order given: a small device gather.
+  // Only the named particles (global ids), in the order given, without removed ones: a small
+  // device gather.
   ParticleState download(const std::vector<int64_t>& ids) const;
   EnergyReport kinetic_energy() const;    // device reduction, two scalars back
   double gravitational_energy() const;    // sum m g.(x) relative to origin, -m g . x (J)
+  // What the energy guard watches (J): kinetic + rotational + gravitational (from the domain
+  // corner lowest along g) + elastic energy of the contacts (Hertz normal, tangential and rolling
+  // springs) and of the intact bonds. A few device reductions.
+  double total_energy() const;
+  // The energy guard's reference: the lowest total_energy() at a check so far (NaN while off).
+  double energy_reference() const;
+  // Particles removed so far, in the order removed (kept by checkpoints). download() and
+  // download(ids) leave them out.
+  const std::vector<RemovedParticle>& removed() const;
   long contact_count() const;             // touching particle pairs now
   long wall_contact_count() const;        // touching particle-wall pairs now
   const RunCounters& counters() const;
@@ -59,7 +103,8 @@ class Simulation {
   std::size_t device_bytes() const;       // memory held on the execution device
 
   // The complete state (particles in storage order, neighbour list, contact and bond history,
-  // step): a run continued from it is bitwise identical to one that never stopped. The
+  // step, the guards' energy reference and removed particles): a run continued from it is
+  // bitwise identical to one that never stopped. The
   // checkpoint must come from the same case (the constructor's config); throws InputError.
   void save_checkpoint(const std::string& path) const;
   void load_checkpoint(const std::string& path);

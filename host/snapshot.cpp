@@ -245,7 +245,9 @@ std::string snapshot_image(const std::string& path, const ParticleState& state, 
 
 class SnapshotReader {
  public:
-  explicit SnapshotReader(const std::string& path) : path_(path) {
+  // `kind` names the file in messages: "snapshot", "checkpoint".
+  explicit SnapshotReader(const std::string& path, const char* kind = "snapshot")
+      : path_(path), kind_(kind) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) {
       const int err = errno;
@@ -286,6 +288,7 @@ class SnapshotReader {
   }
 
   bool has_group(const char* name) const { return H5Lexists(file_.get(), name, H5P_DEFAULT) > 0; }
+  bool has_dataset(const char* name) const { return H5Lexists(group_.get(), name, H5P_DEFAULT) > 0; }
 
   void open_group(const char* name) {
     if (H5Lexists(file_.get(), name, H5P_DEFAULT) <= 0) fail(std::string("missing group /") + name);
@@ -317,7 +320,7 @@ class SnapshotReader {
 
  private:
   [[noreturn]] void fail(const std::string& problem) const {
-    throw InputError("snapshot " + path_ + ": " + problem);
+    throw InputError(kind_ + " " + path_ + ": " + problem);
   }
   [[noreturn]] void unreadable_attribute(const char* name) const {
     fail(std::string("cannot read attribute '") + name + "'" + hdf5_detail());
@@ -374,6 +377,7 @@ class SnapshotReader {
   }
 
   std::string path_;
+  std::string kind_;
   Handle file_{-1, H5Fclose};
   Handle group_{-1, H5Gclose};
   std::string group_name_;
@@ -471,21 +475,26 @@ void write_checkpoint_file(const std::string& path, const CheckpointData& data) 
 
 CheckpointData read_checkpoint_file(const std::string& path,
                                     const std::vector<std::string>& integer_names,
-                                    const std::vector<std::string>& blob_names) {
+                                    const std::vector<std::string>& blob_names,
+                                    const std::vector<std::string>& optional_blob_names) {
   QuietHdf5 quiet;
-  SnapshotReader in(path);
+  SnapshotReader in(path, "checkpoint");
   const std::string format = in.string_attribute("format");
   if (format != kCheckpointFormat)
     throw InputError("checkpoint " + path + ": attribute 'format' is '" + format +
                      "', expected '" + kCheckpointFormat + "'");
   const int32_t version = in.attribute<int32_t>("version");
   if (version != kVersion)
-    throw InputError("checkpoint " + path + ": unsupported version " + std::to_string(version));
+    throw InputError("checkpoint " + path + ": unsupported version " + std::to_string(version) +
+                     " (this odem reads version " + std::to_string(kVersion) +
+                     "); delete it to start the run afresh");
   CheckpointData data;
   for (const std::string& name : integer_names)
     data.integers[name] = in.attribute<int64_t>(name.c_str());
   in.open_group("state");
   for (const std::string& name : blob_names) in.bytes(name.c_str(), data.blobs[name]);
+  for (const std::string& name : optional_blob_names)
+    if (in.has_dataset(name.c_str())) in.bytes(name.c_str(), data.blobs[name]);
   return data;
 }
 

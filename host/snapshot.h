@@ -48,9 +48,12 @@ struct CheckpointData {
 };
 void write_checkpoint_file(const std::string& path, const CheckpointData& data);
 // Reads the named attributes and blobs; a missing one, a wrong format or version: InputError.
+// Optional blobs (added to the format later) are read where present and left out of `blobs`
+// otherwise.
 CheckpointData read_checkpoint_file(const std::string& path,
                                     const std::vector<std::string>& integer_names,
-                                    const std::vector<std::string>& blob_names);
+                                    const std::vector<std::string>& blob_names,
+                                    const std::vector<std::string>& optional_blob_names = {});
 
 // Writes the XDMF time series that points at the snapshot files (atomically).
 void write_xdmf(const std::string& path, const std::vector<SnapshotInfo>& snapshots);

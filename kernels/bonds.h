@@ -98,6 +98,16 @@ inline void zero_bond_shares(const BondView& b, long k) {
   b.tj_x[k] = b.tj_y[k] = b.tj_z[k] = 0.0;
 }
 
+// Bond k breaks at `step`: its springs and shares are cleared.
+inline void break_bond(const BondView& b, long k, int64_t step) {
+  b.broken[k] = 1;
+  b.broken_step[k] = step;
+  b.fs_x[k] = b.fs_y[k] = b.fs_z[k] = 0.0;
+  b.mt_x[k] = b.mt_y[k] = b.mt_z[k] = 0.0;
+  b.mb_x[k] = b.mb_y[k] = b.mb_z[k] = 0.0;
+  zero_bond_shares(b, k);
+}
+
 ODEM_DEVICE_END
 
 // Updates every intact bond, checks breakage, and writes its force/torque shares.
@@ -139,12 +149,7 @@ inline long compute_bond_forces(const ParticleView p, const BondView b, const Bo
     const double sigma = tension * c.inv_area + norm(mb) * c.rb_over_inertia;
     const double tau = norm(fs) * c.inv_area + norm(mt) * c.rb_over_polar;
     if (sigma >= bp.tensile_strength || tau >= bp.shear_strength) {
-      b.broken[k] = 1;
-      b.broken_step[k] = step;
-      b.fs_x[k] = b.fs_y[k] = b.fs_z[k] = 0.0;
-      b.mt_x[k] = b.mt_y[k] = b.mt_z[k] = 0.0;
-      b.mb_x[k] = b.mb_y[k] = b.mb_z[k] = 0.0;
-      zero_bond_shares(b, k);
+      break_bond(b, k, step);
       ++broke;
       continue;
     }
@@ -262,6 +267,20 @@ inline void refresh_bond_ends(const BondView b, const int32_t* index_of_gid) {
     b.i[k] = index_of_gid[b.gid_i[k]];
     b.j[k] = index_of_gid[b.gid_j[k]];
   }
+}
+
+// Bonds with an end that was removed (index_of_gid = -1 after refresh_bond_ends; a particle that
+// left the domain with simulation.outside_domain = "delete") break at `step`. Returns how many.
+inline long break_bonds_of_removed(const BondView b, int64_t step) {
+  const long nb = b.n;
+  long broke = 0;
+  ODEM_FOR_CLAUSES(reduction(+ : broke) firstprivate(b))
+  for (long k = 0; k < nb; ++k) {
+    if (b.broken[k] || (b.i[k] >= 0 && b.j[k] >= 0)) continue;
+    break_bond(b, k, step);
+    ++broke;
+  }
+  return broke;
 }
 
 // For every neighbour slot, the bond joining its pair (-1 if none): bonded grains get no Hertz

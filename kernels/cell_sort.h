@@ -2,7 +2,9 @@
 // Cabana's LinkedCellList). The cell edge is at least the largest diameter plus the skin, so all
 // neighbours of a particle lie in its own and the 26 adjacent cells, whatever the size spread.
 // Within a cell particles are ordered by global id, so the order (and every sum built on it) is
-// deterministic whatever the thread count or device.
+// deterministic whatever the thread count or device. Particles to be removed (outside the domain
+// with simulation.outside_domain = "delete") go to one extra bin after the last cell, so that the
+// sort leaves them at the end of storage, where the caller drops them.
 #pragma once
 #include <cstdint>
 
@@ -31,6 +33,16 @@ inline int cell_of(const CellGrid& g, double x, double y, double z) {
   return (cz * g.ny + cy) * g.nx + cx;
 }
 
+// The box particle centres must stay in ([domain]).
+struct DomainBox {
+  Vec3 lo, hi;
+};
+
+// Written so that NaN fails every comparison and counts as outside.
+inline bool inside_domain(const DomainBox& b, double x, double y, double z) {
+  return x >= b.lo.x && x <= b.hi.x && y >= b.lo.y && y <= b.hi.y && z >= b.lo.z && z <= b.hi.z;
+}
+
 }  // namespace odem
 ODEM_DEVICE_END
 
@@ -39,13 +51,17 @@ namespace odem {
 class CellSort {
  public:
   // Sorts particles into cells. Afterwards order()[k] is the old storage index of the particle
-  // that goes to position k, and cell_start()[c] .. cell_start()[c+1] the range of cell c.
-  void sort(const CellGrid& grid, const ParticleView& p) {
+  // that goes to position k, and cell_start()[c] .. cell_start()[c+1] the range of cell c. With
+  // `removal`, the particles outside it go to the extra bin: positions cell_start()[ncells] .. n.
+  void sort(const CellGrid& grid, const ParticleView& p, const DomainBox* removal = nullptr) {
     const int ncells = grid.nx * grid.ny * grid.nz;
+    const int bins = ncells + 1;
     const int n = p.n;
+    const bool remove = removal != nullptr;
+    const DomainBox box = remove ? *removal : DomainBox{};
     cell_.resize(n);
-    count_.resize(ncells);
-    start_.resize(ncells + 1);
+    count_.resize(bins);
+    start_.resize(bins + 1);
     order_.resize(n);
     int32_t* cell = cell_.data();
     int32_t* count = count_.data();
@@ -53,17 +69,18 @@ class CellSort {
     int32_t* order = order_.data();
 
     ODEM_FOR(count)
-    for (int c = 0; c < ncells; ++c) count[c] = 0;
-    ODEM_FOR(p, grid, cell, count)
+    for (int c = 0; c < bins; ++c) count[c] = 0;
+    ODEM_FOR(p, grid, box, cell, count)
     for (int i = 0; i < n; ++i) {
-      const int c = cell_of(grid, p.x[i], p.y[i], p.z[i]);
+      const bool removed = remove && !inside_domain(box, p.x[i], p.y[i], p.z[i]);
+      const int c = removed ? ncells : cell_of(grid, p.x[i], p.y[i], p.z[i]);
       cell[i] = c;
       ODEM_ATOMIC_UPDATE
       count[c] += 1;
     }
-    scan_(count, start, ncells);
+    scan_(count, start, bins);
     ODEM_FOR(count)
-    for (int c = 0; c < ncells; ++c) count[c] = 0;
+    for (int c = 0; c < bins; ++c) count[c] = 0;
     ODEM_FOR(cell, count, start, order)
     for (int i = 0; i < n; ++i) {
       const int c = cell[i];
@@ -75,7 +92,7 @@ class CellSort {
     // Deterministic order inside each cell: insertion sort by global id (cells hold few grains).
     const int64_t* gid = p.gid;
     ODEM_FOR(start, order, gid)
-    for (int c = 0; c < ncells; ++c) {
+    for (int c = 0; c < bins; ++c) {
       for (int a = start[c] + 1; a < start[c + 1]; ++a) {
         const int32_t v = order[a];
         int b = a - 1;
@@ -101,6 +118,13 @@ template <class T>
 inline void gather_by_order(T* dst, const T* src, const int32_t* order, int n) {
   ODEM_FOR(dst, src, order)
   for (int k = 0; k < n; ++k) dst[k] = src[order[k]];
+}
+
+// index_of_gid[gid] = -1 for the particles at storage positions from .. to - 1 (those the sort put
+// in the removal bin, before they are dropped).
+inline void forget_particles(const int64_t* gid, int from, int to, int32_t* index_of_gid) {
+  ODEM_FOR(gid, index_of_gid)
+  for (int k = from; k < to; ++k) index_of_gid[gid[k]] = -1;
 }
 
 // Applies a permutation to every array of the particle state (and any per-particle arrays the

@@ -52,6 +52,7 @@ enum ParticleField : int {
 
 class ParticleArrays {
  public:
+  // Shrinking keeps the first n particles (the removed ones are at the end after a sort).
   void resize(int n) {
     n_ = n;
     for (auto& a : doubles_) a.resize(n);

@@ -5,6 +5,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Also labelled `long`: too slow under the sanitizers, left out of the `asan` test preset (they run
+# in every other build). test_physics_crater: prepares a bed of 6500 grains and runs two impacts
+# (~5 CPU minutes in a plain build, several times that under ASan).
+set(ODEM_LONG_TESTS test_physics_crater)
+
+# The label `long` is set by a script CTest reads after the discovered test names (a list-valued
+# property does not pass through gtest_discover_tests).
+set(long_labels ${CMAKE_CURRENT_BINARY_DIR}/long_labels.cmake)
+file(WRITE ${long_labels} "")
+
 file(GLOB ODEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${ODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -20,4 +30,9 @@ foreach(src ${ODEM_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE ODEM_BINARY="$<TARGET_FILE:odem>")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT OMP_NUM_THREADS=1
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  if(name IN_LIST ODEM_LONG_TESTS)
+    file(APPEND ${long_labels} "foreach(t IN LISTS ${name}_TESTS)\n"
+         "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${label};long\")\nendforeach()\n")
+  endif()
 endforeach()
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${long_labels})

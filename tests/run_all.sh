@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Sets up and runs every test: the CPU build (ODEM_OFFLOAD=none) and the emulated-device offload
-# build (host-device) each run the unit + physics tests; the nvptx (GPU) builds, clang-16 and
+# build (host-device) each run the unit + physics tests; so does the CPU build under ASan + UBSan
+# (preset asan), except the tests labelled `long` (too slow there; tests/CMakeLists.txt); the case
+# reader is fuzzed for 60 s (preset fuzz, tests/fuzz/); the nvptx (GPU) builds, clang-16 and
 # GCC 12, are compiled.
 # Usage: bash tests/run_all.sh [--no-nvptx]
 set -euo pipefail
@@ -17,6 +19,15 @@ for preset in none host-device; do
 done
 echo "=== the two builds agree (tests/compare_builds.sh) ==="
 bash tests/compare_builds.sh build/none/odem build/host-device/odem || status=1
+echo "=== build asan (AddressSanitizer + UndefinedBehaviorSanitizer, CPU) ==="
+cmake --preset asan >/dev/null
+cmake --build --preset asan -j "$jobs"
+echo "=== test asan (without the label long) ==="
+ctest --preset asan -j "$jobs" --timeout 900 || status=1
+echo "=== fuzz the case-file reader for 60 s (tests/fuzz/run_fuzz.sh) ==="
+cmake --preset fuzz >/dev/null
+cmake --build --preset fuzz -j "$jobs"
+bash tests/fuzz/run_fuzz.sh build/fuzz/tests/fuzz/fuzz_case_file 60 || status=1
 if [ "${1:-}" != "--no-nvptx" ]; then
   for preset in nvptx nvptx-gcc; do
     echo "=== compile ${preset} ==="

@@ -199,6 +199,30 @@ rolling_friction = 0.0
   EXPECT_DOUBLE_EQ(c.particles.velocity[0].z, -0.2);  // first block unchanged
 }
 
+TEST(CaseFile, ReplicateTilesTheBlock) {
+  // Three grains of radius 0.01 at z = 0.05: the block spans z in [0.04, 0.06].
+  const SimulationConfig c = load(with(kInlineVelocity, kInlineVelocity + "replicate = [1, 1, 2]\n"));
+  ASSERT_EQ(c.particles.size(), 6u);
+  EXPECT_DOUBLE_EQ(c.particles.position[3].z, 0.07);  // default spacing: the extent, 0.02 m
+  EXPECT_DOUBLE_EQ(c.particles.position[5].y, 0.03);
+  EXPECT_DOUBLE_EQ(c.particles.velocity[4].z, -0.2);
+  const SimulationConfig spaced = load(with(
+      kInlineVelocity, kInlineVelocity + "replicate = [1, 1, 2]\nreplicate_spacing = [1, 1, 0.05]\n"));
+  ASSERT_EQ(spaced.particles.size(), 6u);
+  EXPECT_DOUBLE_EQ(spaced.particles.position[5].z, 0.1);
+  EXPECT_NE(error_of(with(kInlineVelocity, kInlineVelocity + "replicate = [2, 0, 1]\n"))
+                .find("particles[0].replicate[1] = 0: must be >= 1"), std::string::npos);
+  EXPECT_NE(error_of(with(kInlineVelocity, kInlineVelocity + "replicate_spacing = [1, 1, 1]\n"))
+                .find("replicate_spacing = [1, 1, 1]: only together with 'replicate'"),
+            std::string::npos);
+  // The copies must fit the domain like any particle; the message names the copy's original.
+  const std::string outside =
+      error_of(with(kInlineVelocity, kInlineVelocity + "replicate = [1, 1, 10]\n"));
+  EXPECT_NE(outside.find("particles[0].position[0] = [0, 0, 0.05]: particle 24 at (0, 0, 0.21)"), std::string::npos)
+      << outside;
+  EXPECT_NE(outside.find("is outside the domain"), std::string::npos) << outside;
+}
+
 TEST(CaseFile, StepsInsteadOfEndTime) {
   const SimulationConfig c = load(with("end_time = 1e-3", "steps = 250"));
   EXPECT_EQ(c.steps, 250);

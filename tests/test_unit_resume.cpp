@@ -97,6 +97,10 @@ TEST_F(Resume, AfterSigtermMatchesStraightRun) {
   ASSERT_EQ(run_odem({"--out", long_straight, "--set", "simulation.steps=80000"}), 0);
   const std::string dir = temp_dir("signal");
   const pid_t pid = start_odem({"--out", dir, "--set", "simulation.steps=80000"});
+  // odem catches the signal from the moment the output folder exists (host/run_driver.cpp); on
+  // a loaded machine that may take a while, so wait for it, then let it step for a moment.
+  for (int k = 0; k < 6000 && !fs::exists(dir); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGTERM);
   const int code = wait_exit_code(pid);
@@ -108,6 +112,29 @@ TEST_F(Resume, AfterSigtermMatchesStraightRun) {
   EXPECT_EQ(series_steps(dir), series_steps(long_straight));
   fs::remove_all(dir);
   fs::remove_all(long_straight);
+}
+
+// A checkpoint written by odem 0b1d893 (before the guards' state joined the checkpoint:
+// tests/data/checkpoints/agreement_step2000_0b1d893.h5, the agreement case at step 2000 with
+// output.checkpoint_every = 5e-4) resumes with this odem into the run that never stopped: a
+// campaign interrupted before an upgrade continues after it.
+TEST_F(Resume, CheckpointOfTheEarlierFormatResumes) {
+  const std::vector<std::string> run = {"--set", "simulation.steps=3000", "--set",
+                                        "output.checkpoint_every=5e-4"};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), run.begin(), run.end());
+    return args;
+  };
+  const std::string straight = temp_dir("format_straight");
+  ASSERT_EQ(run_odem(with({"--out", straight})), 0);
+  const std::string dir = temp_dir("format_resumed");
+  fs::create_directories(dir);
+  fs::copy_file(std::string(ODEM_SOURCE_DIR) + "/tests/data/checkpoints/agreement_step2000_0b1d893.h5",
+                dir + "/checkpoint.h5");
+  ASSERT_EQ(run_odem(with({"--out", dir, "--resume"})), 0);
+  EXPECT_TRUE(odem::test::bitwise_equal(final_state(straight), final_state(dir)));
+  fs::remove_all(dir);
+  fs::remove_all(straight);
 }
 
 }  // namespace

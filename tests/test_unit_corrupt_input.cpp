@@ -1,0 +1,200 @@
+// Corrupted and truncated input files through the command line: a particle file (.h5 snapshot)
+// or a checkpoint that was cut short, overwritten with random bytes, or carries a newer format
+// version, and a case file of random bytes, each end `odem run` with exit code 2 (bad input,
+// cases/README.md) and a message that names the file and what is wrong with it. (Damaged
+// snapshots read through the API: tests/test_unit_output.cpp; a checkpoint of another case:
+// tests/test_unit_checkpoint.cpp.)
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "host/snapshot.h"
+#include "odem_process.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using odem::test::OdemResult;
+
+// Two grains on a floor; 400 steps, a checkpoint every 100. `extra` is appended.
+std::string small_case(const std::string& extra = "") {
+  return R"(
+[simulation]
+dt = 1e-6
+steps = 400
+[domain]
+min = [-0.1, -0.1, 0.0]
+max = [0.1, 0.1, 0.2]
+[[material]]
+name = "glass"
+youngs_modulus = 6.3e10
+poisson_ratio = 0.24
+density = 2500.0
+[[pair]]
+materials = ["glass", "glass"]
+restitution = 0.9
+friction = 0.3
+[[wall]]
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "glass"
+[[particles]]
+material = "glass"
+radius = 0.005
+position = [[0.0, 0.0, 0.006], [0.02, 0.0, 0.006]]
+[output]
+checkpoint_every = 1e-4
+)" + extra;
+}
+
+class CorruptInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = (fs::temp_directory_path() / ("odem_corrupt_" + std::to_string(getpid()))).string();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+
+  void write(const std::string& name, const std::string& content) const {
+    std::ofstream(path(name), std::ios::binary) << content;
+  }
+  std::string read(const std::string& name) const {
+    std::ifstream in(path(name), std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  // `bytes` random bytes (fixed seed), after `prefix`.
+  static std::string garbage(std::size_t bytes, const std::string& prefix = "") {
+    std::mt19937 random(7u);
+    std::string s = prefix;
+    while (s.size() < bytes) s.push_back(static_cast<char>(random() & 0xff));
+    return s;
+  }
+
+  OdemResult odem_run(const std::string& case_name, const std::vector<std::string>& more = {}) {
+    std::vector<std::string> args{"run", path(case_name), "--out", path("out"), "--quiet"};
+    args.insert(args.end(), more.begin(), more.end());
+    return odem::test::run_odem(args, path("log.txt"));
+  }
+
+  // A case whose second [[particles]] block reads `name` (written beforehand).
+  OdemResult run_with_particle_file(const std::string& name) {
+    write("case.toml", small_case("[[particles]]\nmaterial = \"glass\"\nfile = \"" + name +
+                                  "\"\n"));
+    return odem_run("case.toml");
+  }
+
+  // Runs the small case to its end, leaving out/checkpoint.h5 (of step 300).
+  void make_checkpoint() {
+    write("case.toml", small_case());
+    ASSERT_EQ(odem_run("case.toml").code, 0);
+    ASSERT_TRUE(fs::exists(path("out/checkpoint.h5")));
+  }
+
+  std::string dir_;
+};
+
+// A valid snapshot of three grains, as `odem run` writes them, to be damaged.
+std::string bed_snapshot(const std::string& path) {
+  odem::ParticleState s;
+  for (int i = 0; i < 3; ++i) {
+    s.id.push_back(i);
+    s.position.push_back({0.03 * (i - 1), 0.05, 0.02});
+    s.velocity.push_back({0, 0, 0});
+    s.angular_velocity.push_back({0, 0, 0});
+    s.force.push_back({0, 0, 0});
+    s.torque.push_back({0, 0, 0});
+    s.radius.push_back(0.005);
+    s.material.push_back(0);
+    s.flags.push_back(0);
+  }
+  odem::write_snapshot(path, s, 0.0, 0);
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Exit code 2, "odem: error: ..." and each of `parts` in the message.
+void expect_input_error(const OdemResult& r, const std::vector<std::string>& parts) {
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("odem: error: "), std::string::npos) << r.output;
+  for (const std::string& part : parts)
+    EXPECT_NE(r.output.find(part), std::string::npos) << "no '" << part << "' in: " << r.output;
+}
+
+TEST_F(CorruptInput, IntactSnapshotIsAParticleFile) {  // the damaged ones below start from it
+  bed_snapshot(path("bed.h5"));
+  EXPECT_EQ(run_with_particle_file("bed.h5").code, 0);
+}
+
+TEST_F(CorruptInput, TruncatedSnapshotAsParticleFile) {
+  const std::string whole = bed_snapshot(path("bed.h5"));
+  write("bed.h5", whole.substr(0, whole.size() / 2));
+  expect_input_error(run_with_particle_file("bed.h5"),
+                     {"particles[1].file", "snapshot " + path("bed.h5") + ": "});
+}
+
+TEST_F(CorruptInput, RandomBytesAsParticleFile) {
+  write("bed.h5", garbage(4096));
+  expect_input_error(run_with_particle_file("bed.h5"),
+                     {"particles[1].file", "snapshot " + path("bed.h5") + ": not an HDF5 file"});
+}
+
+// The HDF5 signature followed by random bytes: HDF5 itself must reject it (no crash).
+TEST_F(CorruptInput, HdfSignatureThenRandomBytesAsParticleFile) {
+  write("bed.h5", garbage(4096, "\x89HDF\r\n\x1a\n"));
+  expect_input_error(run_with_particle_file("bed.h5"),
+                     {"particles[1].file", "snapshot " + path("bed.h5") + ": "});
+}
+
+TEST_F(CorruptInput, TruncatedCheckpoint) {
+  make_checkpoint();
+  const std::string whole = read("out/checkpoint.h5");
+  write("out/checkpoint.h5", whole.substr(0, whole.size() / 2));
+  expect_input_error(odem_run("case.toml", {"--resume"}), {path("out/checkpoint.h5")});
+}
+
+TEST_F(CorruptInput, RandomBytesAsCheckpoint) {
+  make_checkpoint();
+  write("out/checkpoint.h5", garbage(read("out/checkpoint.h5").size()));
+  expect_input_error(odem_run("case.toml", {"--resume"}),
+                     {path("out/checkpoint.h5") + ": not an HDF5 file"});
+}
+
+// A checkpoint written by a later odem (format version 2) is refused, not misread.
+TEST_F(CorruptInput, CheckpointOfANewerFormatVersion) {
+  make_checkpoint();
+  const hid_t file = H5Fopen(path("out/checkpoint.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t attribute = H5Aopen(file, "version", H5P_DEFAULT);
+  ASSERT_GE(attribute, 0);
+  const int32_t version = 2;
+  ASSERT_GE(H5Awrite(attribute, H5T_NATIVE_INT32, &version), 0);
+  H5Aclose(attribute);
+  H5Fclose(file);
+  expect_input_error(odem_run("case.toml", {"--resume"}),
+                     {"checkpoint " + path("out/checkpoint.h5") + ": unsupported version 2"});
+}
+
+// A snapshot is not a checkpoint.
+TEST_F(CorruptInput, SnapshotInPlaceOfTheCheckpoint) {
+  make_checkpoint();
+  bed_snapshot(path("out/checkpoint.h5"));
+  expect_input_error(odem_run("case.toml", {"--resume"}),
+                     {"checkpoint " + path("out/checkpoint.h5") +
+                      ": attribute 'format' is 'odem-snapshot', expected 'odem-checkpoint'"});
+}
+
+TEST_F(CorruptInput, RandomBytesAsCaseFile) {
+  write("case.toml", garbage(2048));
+  expect_input_error(odem_run("case.toml"), {path("case.toml") + ":", "TOML syntax error"});
+}
+
+}  // namespace
