@@ -1,0 +1,373 @@
+#!/usr/bin/python3
+"""Run time against error (perf/README.md).
+
+Sweeps the time step, as fractions of the largest dt odem recommends for the case (the Rayleigh,
+Hertz and bond time scales of host/timestep_check.h, read from odem's --strict refusal), the
+neighbour skin (simulation.skin; 0 = the engine's default; a rebuild follows when a grain has moved
+half the skin) and any other --set key (--axis), on:
+
+  chung-ooi  Chung & Ooi Tests 1 and 2 (perf/cases/chung_ooi_test*.toml): error = the largest
+             relative error of the contact time, largest overlap, largest force and rebound speed
+             against Hertz theory (tests/physics_helpers.h: hertz_impact).
+  crater     a small crater impact (default cases/crater/demo.toml, run to a fixed end time without
+             the early stop, no figures): error = the largest relative change of the crater
+             diameter D_c, the penetration depth delta and the broken bonds against a reference
+             run at a quarter of the smallest dt (engine's skin); the RMS distance of the final
+             projectile-grain positions from the reference (in grain diameters) is reported too.
+
+Writes OUT/dt_sweep.csv, OUT/dt_sweep.md and OUT/dt_sweep.png (stepping wall time against error,
+Pareto front marked) and names, per scene, the cheapest setting within the tolerance.
+"""
+import argparse
+import csv
+import itertools
+import math
+import shutil
+import sys
+import tomllib
+from pathlib import Path
+
+import odem_runs
+from odem_runs import ROOT
+
+HERTZ_INTEGRAL = 0.4 * math.gamma(0.4) * math.gamma(0.5) / math.gamma(0.9)  # t_c = 2 I d_max / v
+
+# Two spheres run on one thread: a parallel region per kernel costs more than it saves there.
+THREADS = {"chung-ooi": 1, "crater": None}
+SCENES = {
+    # name: (family, case, dt fractions, skins)
+    "test1": ("chung-ooi", ROOT / "perf/cases/chung_ooi_test1.toml",
+              [2, 1, 0.5, 0.2, 0.1, 0.05, 0.02], [0.0]),
+    "test2": ("chung-ooi", ROOT / "perf/cases/chung_ooi_test2.toml",
+              [2, 1, 0.5, 0.2, 0.1, 0.05, 0.02], [0.0]),
+    "crater": ("crater", ROOT / "cases/crater/demo.toml", [2, 1, 0.5], [0.0, 5e-5, 2e-4, 4e-4]),
+}
+SMOKE = {"test1": ([1, 0.1], [0.0]), "test2": ([1, 0.1], [0.0]), "crater": ([2, 1], [0.0])}
+
+
+# ---- Chung & Ooi: Hertz theory and the impact recorded in timeseries.csv ------------------------
+
+def effective_modulus(a, b):
+    return 1.0 / ((1 - a["poisson_ratio"] ** 2) / a["youngs_modulus"] +
+                  (1 - b["poisson_ratio"] ** 2) / b["youngs_modulus"])
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def vector(row, prefix):
+    return [float(row[prefix + k]) for k in "xyz"]
+
+
+class HertzScene:
+    """Two spheres (particles block 0, two positions) or one sphere and wall 0 (a plane)."""
+
+    def __init__(self, case):
+        c = tomllib.loads(Path(case).read_text())
+        materials = {m["name"]: m for m in c["material"]}
+        block = c["particles"][0]
+        self.radius = block["radius"]
+        mat = materials[block["material"]]
+        mass = 4.0 / 3.0 * math.pi * self.radius ** 3 * mat["density"]
+        self.plane = c["wall"][0] if c.get("wall") else None
+        if self.plane:
+            e_star = effective_modulus(mat, materials[self.plane["material"]])
+            r_eff, m_eff = self.radius, mass
+        else:
+            e_star = effective_modulus(mat, mat)
+            r_eff, m_eff = self.radius / 2, mass / 2
+        start = [{"x": x, "y": y, "z": z, "vx": u, "vy": v, "vz": w}
+                 for (x, y, z), (u, v, w) in zip(block["position"], block["velocity"])]
+        self.speed = self.approach_speed(start)
+        self.max_overlap = (15 * m_eff * self.speed ** 2 / (16 * e_star * math.sqrt(r_eff))) ** 0.4
+        self.max_force = 4.0 / 3.0 * e_star * math.sqrt(r_eff) * self.max_overlap ** 1.5
+        self.contact_time = 2 * HERTZ_INTEGRAL * self.max_overlap / self.speed
+
+    def overlap(self, rows):
+        """rows: the timeseries rows of one step (particles 0 and 1, or 0)."""
+        x0 = vector(rows[0], "")
+        if self.plane:
+            return self.radius - dot([a - p for a, p in zip(x0, self.plane["point"])],
+                                     self.plane["normal"])
+        return 2 * self.radius - math.dist(x0, vector(rows[1], ""))
+
+    def approach_speed(self, rows):
+        """Normal speed of approach (> 0 closing, < 0 separating)."""
+        v0 = vector(rows[0], "v")
+        if self.plane:
+            return -dot(v0, self.plane["normal"])
+        x0, x1 = vector(rows[0], ""), vector(rows[1], "")
+        n = [(b - a) / math.dist(x0, x1) for a, b in zip(x0, x1)]
+        return dot([a - b for a, b in zip(v0, vector(rows[1], "v"))], n)
+
+    def errors(self, run_dir):
+        """Relative errors of t_c, d_max, F_max and the rebound speed (e = 1); None if the bodies
+        did not separate. Contact start and end interpolated linearly as in the physics test."""
+        steps = {}
+        for row in odem_runs.read_csv(run_dir / "timeseries.csv"):
+            steps.setdefault(int(row["step"]), []).append(row)
+        rows = [steps[k] for k in sorted(steps)]
+        prev, t_start, d_max, f_max = self.overlap(rows[0]), None, 0.0, 0.0
+        for a, b in zip(rows, rows[1:]):
+            o, t = self.overlap(b), float(b[0]["t"])
+            dt = t - float(a[0]["t"])
+            if o > 0:
+                if prev <= 0:
+                    t_start = t - dt * o / (o - prev)
+                d_max = max(d_max, o)
+                f_max = max(f_max, math.sqrt(dot(vector(b[0], "f"), vector(b[0], "f"))))
+            elif prev > 0 and t_start is not None:
+                contact_time = t - dt * (-o) / (prev - o) - t_start
+                rebound = -self.approach_speed(b)
+                return {"t_c_error": abs(contact_time / self.contact_time - 1),
+                        "d_max_error": abs(d_max / self.max_overlap - 1),
+                        "F_max_error": abs(f_max / self.max_force - 1),
+                        "rebound_error": abs(rebound / self.speed - 1)}
+            prev = o
+        return None
+
+
+def chung_ooi_metrics(case, run, reference):
+    errors = HertzScene(case).errors(run.out)
+    if errors is None:
+        return {"error": math.inf, "note": "no separation"}
+    return {"error": max(errors.values()), **errors}
+
+
+# ---- crater: metrics against the reference run ---------------------------------------------------
+
+def crater_values(run):
+    crater = run.summary.get("crater", {})
+    number = lambda x: math.nan if x is None else float(x)
+    grains = {int(r["id"]): r for r in odem_runs.read_csv(run.out / "crater" / "projectile_grains.csv")}
+    return {"D_c": number(crater.get("diameter")), "delta": number(crater.get("penetration_depth")),
+            "broken_bonds": run.summary["counts"]["broken_bonds"], "grains": grains}
+
+
+def relative(a, b):
+    """|a - b| / |b|; NaN where the reference b has no value, inf where only a lacks one."""
+    if math.isnan(b):
+        return math.nan
+    if math.isnan(a):
+        return math.inf
+    return abs(a - b) / abs(b) if b else (0.0 if a == b else math.inf)
+
+
+def crater_metrics(case, run, reference):
+    v, ref = crater_values(run), crater_values(reference)
+    m = {"D_c": v["D_c"], "delta": v["delta"], "broken_bonds": v["broken_bonds"],
+         "D_c_error": relative(v["D_c"], ref["D_c"]),
+         "delta_error": relative(v["delta"], ref["delta"]),
+         "broken_error": abs(v["broken_bonds"] - ref["broken_bonds"]) / max(ref["broken_bonds"], 1)}
+    shared = sorted(set(v["grains"]) & set(ref["grains"]))
+    if shared:
+        square = [math.dist([float(v["grains"][i][k]) for k in "xyz"],
+                            [float(ref["grains"][i][k]) for k in "xyz"]) ** 2 for i in shared]
+        diameter = 2 * float(ref["grains"][shared[0]]["radius"])
+        m["position_rms_diameters"] = math.sqrt(sum(square) / len(square)) / diameter
+    # A metric the reference does not have (no crater yet: D_c is null) is left out.
+    errors = [e for e in (m["D_c_error"], m["delta_error"], m["broken_error"]) if not math.isnan(e)]
+    m["error"] = max(errors) if errors else math.nan
+    return m
+
+
+FAMILY = {"chung-ooi": chung_ooi_metrics, "crater": crater_metrics}
+
+
+# ---- the sweep ---------------------------------------------------------------------------------
+
+def parse_axis(text):
+    key, _, values = text.partition("=")
+    if not key or not values:
+        raise argparse.ArgumentTypeError(f"{text}: expected KEY=V1,V2,...")
+    return key, values.split(",")
+
+
+def floats(text):
+    return [float(x) for x in text.split(",")]
+
+
+def sweep_scene(name, args, rows):
+    family, case, fractions, skins = SCENES[name]
+    if name == "crater":
+        case = Path(args.crater_case)
+    if args.smoke:
+        fractions, skins = SMOKE[name]
+    fractions = args.fractions or fractions
+    skins = args.skins if args.skins is not None else skins
+    base = {}
+    if family == "crater":
+        base = {"simulation.end_time": repr(args.end_time), "simulation.stop_kinetic_energy": "0.0",
+                "analysis.figures": "false", "output.snapshot_every": "0.0"}
+    scratch = args.out / "runs" / name
+    shutil.rmtree(scratch, ignore_errors=True)
+    dt_max, limiting = odem_runs.dt_limit(args.odem, case, base, scratch / "probe")
+    print(f"{name}: {case.relative_to(ROOT) if case.is_relative_to(ROOT) else case}: "
+          f"recommended dt <= {dt_max:.3g} s ({limiting})", flush=True)
+
+    def run_one(tag, sets):
+        r = odem_runs.run(args.odem, case, scratch / tag, {**base, **sets}, threads=THREADS[family])
+        if r.exit_code != 0:
+            print(f"  {tag}: exit {r.exit_code}: {r.guard_message()}", flush=True)
+        return r
+
+    reference = None
+    if family == "crater":
+        dt_ref = min(fractions) * dt_max / 4
+        reference = run_one("reference", {"simulation.dt": repr(dt_ref)})
+        if reference.exit_code != 0:
+            raise SystemExit(f"dt_sweep: the reference run of {name} failed")
+        print(f"  reference dt {dt_ref:.3g} s: {reference.summary['wall_seconds']:.1f} s", flush=True)
+    extra = [[(k, v) for v in values] for k, values in args.axis]
+    for fraction, skin, *others in itertools.product(fractions, skins, *extra):
+        dt = fraction * dt_max
+        sets = {"simulation.dt": repr(dt), "simulation.skin": repr(skin), **dict(others)}
+        tag = f"dt{fraction:g}_skin{skin:g}" + "".join(f"_{k}={v}" for k, v in others)
+        r = run_one(tag, sets)
+        row = {"scene": name, "dt": dt, "dt_fraction": fraction, "skin": skin,
+               **dict(others), "exit_code": r.exit_code, "elapsed_seconds": r.elapsed}
+        if r.exit_code == 0:
+            s = r.summary
+            row.update({"steps": s["steps"], "wall_seconds": s["wall_seconds"],
+                        "rebuilds": s["counts"]["neighbour_rebuilds"]})
+            row.update(FAMILY[family](case, r, reference))
+        else:
+            row.update({"error": math.inf, "note": r.guard_message()[:80]})
+        print(f"  {tag}: error {row['error']:.3g}, stepping {row.get('wall_seconds', math.nan):.3g} s",
+              flush=True)
+        rows.append(row)
+    return dt_max, limiting
+
+
+def pareto(rows):
+    """The rows no other row beats in both wall time and error."""
+    ok = sorted((r for r in rows if math.isfinite(r["error"]) and "wall_seconds" in r),
+                key=lambda r: (r["wall_seconds"], r["error"]))
+    front, best = [], math.inf
+    for r in ok:
+        if r["error"] < best:
+            front.append(r)
+            best = r["error"]
+    return front
+
+
+def cheapest(rows, tolerance):
+    within = [r for r in rows if r["error"] <= tolerance and "wall_seconds" in r]
+    return min(within, key=lambda r: r["wall_seconds"]) if within else None
+
+
+def setting(r, axes):
+    return (f"dt = {r['dt']:.3g} s ({r['dt_fraction']:g} x recommended), skin {r['skin']:g} m" +
+            "".join(f", {k} = {r[k]}" for k, _ in axes))
+
+
+def write_outputs(rows, limits, args):
+    fields = []
+    for r in rows:
+        fields += [k for k in r if k not in fields]
+    with open(args.out / "dt_sweep.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
+
+    lines = ["# dt sweep", "", f"odem: `{args.odem}`; tolerance {args.tolerance:g}; "
+             "wall = stepping seconds (summary.json wall_seconds).", ""]
+    for name, (dt_max, limiting) in limits.items():
+        scene_rows = [r for r in rows if r["scene"] == name]
+        metrics = [k for k in fields if k.endswith("_error") or k in ("D_c", "delta", "broken_bonds",
+                                                                      "position_rms_diameters")]
+        metrics = [k for k in metrics if any(k in r for r in scene_rows)]
+        front = pareto(scene_rows)
+        lines += [f"## {name}", "", f"Recommended dt <= {dt_max:.3g} s ({limiting}).", "",
+                  "| dt (s) | dt/dt_max | skin (m) | " + "".join(f"{k} | " for k, _ in args.axis) +
+                  "steps | wall (s) | error | " + " | ".join(metrics) + " | Pareto |",
+                  "|" + "---|" * (7 + len(args.axis) + len(metrics))]
+        for r in scene_rows:
+            cells = [f"{r['dt']:.3g}", f"{r['dt_fraction']:g}", f"{r['skin']:g}"]
+            cells += [str(r[k]) for k, _ in args.axis]
+            cells += [str(r.get("steps", "")), f"{r.get('wall_seconds', math.nan):.3g}",
+                      f"{r['error']:.3g}" + (f" ({r['note']})" if r.get("note") else "")]
+            cells += [f"{r[k]:.3g}" if isinstance(r.get(k), float) else str(r.get(k, "")) for k in metrics]
+            cells.append("*" if r in front else "")
+            lines.append("| " + " | ".join(cells) + " |")
+        best = cheapest(scene_rows, args.tolerance)
+        lines += ["", f"Cheapest within {100 * args.tolerance:g} %: " +
+                  (setting(best, args.axis) + f", {best['wall_seconds']:.3g} s, error "
+                   f"{best['error']:.3g}" if best else "none"), ""]
+        print(f"{name}: cheapest within {100 * args.tolerance:g} %: " +
+              (setting(best, args.axis) if best else "none"))
+    (args.out / "dt_sweep.md").write_text("\n".join(lines))
+    plot(rows, limits, args)
+
+
+def plot(rows, limits, args):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker
+    fig, axes = plt.subplots(1, len(limits), figsize=(5 * len(limits), 4), squeeze=False)
+    for ax, name in zip(axes[0], limits):
+        scene_rows = [r for r in rows if r["scene"] == name and math.isfinite(r["error"])
+                      and "wall_seconds" in r]
+        ax.set_title(f"{name} (labels: dt/dt_max / skin)", fontsize=9)
+        if not scene_rows:
+            ax.text(0.5, 0.5, "no run with a finite error", ha="center", transform=ax.transAxes)
+            continue
+        floor = 1e-9  # an exact match (error 0) drawn at the bottom
+        ax.scatter([r["wall_seconds"] for r in scene_rows],
+                   [max(r["error"], floor) for r in scene_rows], c="tab:blue", s=18, label="runs")
+        for r in scene_rows:
+            ax.annotate(f"{r['dt_fraction']:g}/{r['skin']:g}", (r["wall_seconds"], max(r["error"], floor)),
+                        fontsize=6, xytext=(3, 3), textcoords="offset points")
+        front = pareto(scene_rows)
+        ax.plot([r["wall_seconds"] for r in front], [max(r["error"], floor) for r in front],
+                "o-", color="tab:red", mfc="none", ms=9, label="Pareto front")
+        ax.axhline(args.tolerance, color="grey", ls="--", lw=0.8, label=f"{100 * args.tolerance:g} %")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1, 2, 5)))
+        ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_xlabel("stepping wall time (s)")
+        ax.set_ylabel("error")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(args.out / "dt_sweep.png", dpi=120)
+    plt.close(fig)
+
+
+def main():
+    p = argparse.ArgumentParser(prog="perf/dt_sweep.py", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--odem", default=odem_runs.default_odem())
+    p.add_argument("--scenes", default="test1,test2,crater",
+                   help="comma-separated: test1, test2 (chung-ooi), crater")
+    p.add_argument("--out", type=Path, default=ROOT / "perf/results/dt_sweep")
+    p.add_argument("--fractions", type=floats, help="dt / recommended dt, e.g. 2,1,0.5 (all scenes)")
+    p.add_argument("--skins", type=floats, help="simulation.skin values (m), 0 = engine default")
+    p.add_argument("--axis", type=parse_axis, action="append", default=[],
+                   help="another swept --set key: KEY=V1,V2,... (repeatable)")
+    p.add_argument("--crater-case", default=str(ROOT / "cases/crater/demo.toml"))
+    p.add_argument("--end-time", type=float, default=0.05, help="crater: simulated s (default 0.05)")
+    p.add_argument("--tolerance", type=float, default=0.01, help="error bound (default 0.01)")
+    p.add_argument("--smoke", action="store_true",
+                   help="tiny settings: two dt per scene, one skin, crater to 0.4 ms")
+    args = p.parse_args()
+    scenes = args.scenes.split(",")
+    for s in scenes:
+        if s not in SCENES:
+            p.error(f"unknown scene '{s}' (test1, test2, crater)")
+    if args.smoke and args.end_time == p.get_default("end_time"):
+        args.end_time = 4e-4
+    args.out.mkdir(parents=True, exist_ok=True)
+    rows, limits = [], {}
+    for name in scenes:
+        limits[name] = sweep_scene(name, args, rows)
+    write_outputs(rows, limits, args)
+    print(f"wrote {args.out}/dt_sweep.csv, dt_sweep.md, dt_sweep.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
