@@ -5,9 +5,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Also labelled `long`: too slow under the sanitizers, left out of the `asan` test preset (they run
-# in every other build). test_physics_crater: prepares a bed of 6500 grains and runs two impacts
-# (~5 CPU minutes in a plain build, several times that under ASan).
+# Also labelled `long`: run by the CPU build only, left out of the `host-device` and `asan` test
+# presets (the emulated device and the sanitizers make them several times slower; the data flow
+# they would prove there is proven by the other tests). test_physics_crater: prepares a bed of
+# 6500 grains and runs two impacts (~5 CPU minutes). Their high COST makes CTest start them
+# first, beside the others.
 set(ODEM_LONG_TESTS test_physics_crater)
 
 # The label `long` is set by a script CTest reads after the discovered test names (a list-valued
@@ -32,7 +34,8 @@ foreach(src ${ODEM_TEST_SOURCES})
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
   if(name IN_LIST ODEM_LONG_TESTS)
     file(APPEND ${long_labels} "foreach(t IN LISTS ${name}_TESTS)\n"
-         "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${label};long\")\nendforeach()\n")
+         "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${label};long\" COST 10000)\n"
+         "endforeach()\n")
   endif()
 endforeach()
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${long_labels})

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Sets up and runs every test: the CPU build (ODEM_OFFLOAD=none) and the emulated-device offload
-# build (host-device) each run the unit + physics tests; so does the CPU build under ASan + UBSan
-# (preset asan), except the tests labelled `long` (too slow there; tests/CMakeLists.txt); the case
-# reader is fuzzed for 60 s (preset fuzz, tests/fuzz/); the nvptx (GPU) builds, clang-16 and
-# GCC 12, are compiled.
+# Sets up and runs every test: the CPU build (ODEM_OFFLOAD=none) runs the unit + physics tests;
+# so do the emulated-device offload build (host-device) and the CPU build under ASan + UBSan
+# (preset asan), except the tests labelled `long` (the crater impacts: several times slower
+# there; tests/CMakeLists.txt); the case reader is fuzzed for 60 s (preset fuzz, tests/fuzz/);
+# the nvptx (GPU) builds, clang-16 and GCC 12, are compiled.
 # Usage: bash tests/run_all.sh [--no-nvptx]
 set -euo pipefail
 cd "$(dirname "$0")/.."
