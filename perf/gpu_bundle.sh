@@ -9,8 +9,8 @@
 #                                                         (default: nvptx, build/gpu-bundle)
 # `--preset nvptx-gcc` bundles the GCC 12 build (libgomp's nvptx plugin), `--preset host-device`
 # the emulated-device build, to prove the bundle and perf/gpu_check.sh on a machine without a GPU.
-# The libraries travel as lib.tar.xz: clang's libomptarget needs libLLVM (118 MB), and the
-# device tool carries at most 64 MiB (the bundle of the clang build is ~50 MB packed).
+# Everything travels packed, as bundle.tar.xz: clang's libomptarget needs libLLVM (118 MB) and
+# the nvptx binaries are ~19 MB, while the device tool carries at most 64 MiB (packed: ~50 MB).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=nvptx
@@ -59,6 +59,6 @@ preset $preset
 commit $(git rev-parse --short HEAD)$(git diff --quiet HEAD -- kernels host CMakeLists.txt || echo "+local changes")
 built $(date -u +%Y-%m-%dT%H:%MZ) on $(hostname)
 TXT
-tar -C "$out" -cf - lib | xz -T0 -6 > "$out/lib.tar.xz"
-rm -r "$out/lib"
+tar -C "$out" -cf - bin lib data | xz -T0 -6 > "$out/bundle.tar.xz"
+rm -r "$out/bin" "$out/lib" "$out/data"
 du -sh "$out"

@@ -28,20 +28,20 @@ while [ $# -gt 0 ]; do
     *) echo "gpu_check: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
-[ -x "$bundle/bin/odem" ] || { echo "gpu_check: no bundle at $bundle (make it with perf/gpu_bundle.sh)" >&2; exit 2; }
+[ -f "$bundle/bundle.tar.xz" ] || { echo "gpu_check: no bundle at $bundle (make it with perf/gpu_bundle.sh)" >&2; exit 2; }
 bundle=$(cd "$bundle" && pwd)
 out=${out:-$(mktemp -d)}
 mkdir -p "$out"
-# The bundle's libraries come packed (perf/gpu_bundle.sh): unpack them beside the outputs.
-libs=$(mktemp -d)
+# The bundle comes packed (perf/gpu_bundle.sh): unpack bin/, lib/ and data/ into a work folder.
+work=$(mktemp -d)
 if command -v xz >/dev/null; then
-  xz -dc "$bundle/lib.tar.xz" | tar -C "$libs" -xf -
+  xz -dc "$bundle/bundle.tar.xz" | tar -C "$work" -xf -
 else
-  python3 -c "import sys, tarfile; tarfile.open(sys.argv[1]).extractall(sys.argv[2])" "$bundle/lib.tar.xz" "$libs"
-fi || { echo "gpu_check: cannot unpack $bundle/lib.tar.xz" >&2; exit 2; }
-export LD_LIBRARY_PATH="$libs/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+  python3 -c "import sys, tarfile; tarfile.open(sys.argv[1]).extractall(sys.argv[2])" "$bundle/bundle.tar.xz" "$work"
+fi || { echo "gpu_check: cannot unpack $bundle/bundle.tar.xz" >&2; exit 2; }
+export LD_LIBRARY_PATH="$work/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 export OMP_TARGET_OFFLOAD=MANDATORY  # a missing device is an error, never a silent CPU run
-odem="$bundle/bin/odem"
+odem="$work/bin/odem"
 status=0
 start=$(date +%s)
 note() { printf '%s\n' "$*" | tee -a "$out/gpu_check.log"; }
@@ -54,7 +54,7 @@ if grep -q "^offload devices seen: 0" "$out/info.txt"; then
 fi
 
 note "== device-side tests"
-for t in "$bundle"/bin/test_*; do
+for t in "$work"/bin/test_*; do
   t0=$(date +%s.%N)
   if (cd tests && timeout 300 "$t" --gtest_brief=1 > "$out/$(basename "$t").log" 2>&1); then r=passed; else r=FAILED; status=1; fi
   note "$(printf '%-24s %-7s %6.1f s' "$(basename "$t")" "$r" "$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN {print b - a}')")"
@@ -70,7 +70,7 @@ run() {  # run NAME CASE ARGS...: one odem run into $out/NAME
 note "== runs"
 for size in 1e5 1e6; do
   case $size in 1e5) nx=2; ny=1 ;; 1e6) nx=5; ny=4 ;; esac
-  run "bed_$size" perf/cases/gpu_bed.toml --set "particles.0.file=\"$bundle/data/bed_50000.txt\"" \
+  run "bed_$size" perf/cases/gpu_bed.toml --set "particles.0.file=\"$work/data/bed_50000.txt\"" \
     --set "particles.0.replicate=[$nx, $ny, 1]" --set "simulation.steps=$steps" \
     --set "domain.max=[$(awk -v n=$nx 'BEGIN {print -0.021 + n * 0.041}'), $(awk -v n=$ny 'BEGIN {print -0.021 + n * 0.041}'), 0.05]"
 done
