@@ -68,6 +68,8 @@ struct EnergyReport {
   double total_kinetic() const { return translational + rotational; }
 };
 
+struct Engine;
+
 class Simulation {
  public:
   explicit Simulation(const SimulationConfig& config);
@@ -113,8 +115,7 @@ class Simulation {
   void request_rebuild();
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<Engine> engine_;  // engine.h
 };
 
 }  // namespace odem

@@ -48,11 +48,13 @@ class DeviceArray {
   }
   ~DeviceArray() { release(); }
 
-  // Size n; contents are kept only when no reallocation is needed (grow with slack).
+  // Size n; contents are kept only when no reallocation is needed. Grows with 1/16 slack: the
+  // per-slot arrays follow the pair count, which changes by well under that between rebuilds
+  // of a dense bed, and the slack is memory held all run long.
   void resize(std::size_t n) {
     if (n > capacity_) {
       release();
-      std::size_t cap = n + n / 4 + 16;
+      std::size_t cap = n + n / 16 + 16;
       data_ = static_cast<T*>(device_allocate(cap * sizeof(T)));
       capacity_ = cap;
     }

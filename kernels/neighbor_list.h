@@ -37,11 +37,13 @@ class PairHistory {
  public:
   static constexpr int kFields = 6;
   void resize(std::size_t n) { for (auto& a : f_) a.resize(n); }
-  PairHistoryView view() {
-    return {f_[0].data(), f_[1].data(), f_[2].data(), f_[3].data(), f_[4].data(), f_[5].data()};
-  }
+  PairHistoryView view() { return view_of(f_); }
   DeviceArray<double>& field(int k) { return f_[k]; }
-  void swap(PairHistory& o) { for (int k = 0; k < kFields; ++k) f_[k].swap(o.f_[k]); }
+  // The history fields in six other per-slot arrays (NeighborList::build).
+  static PairHistoryView view_of(DeviceArray<double>* f) {
+    return {f[0].data(), f[1].data(), f[2].data(), f[3].data(), f[4].data(), f[5].data()};
+  }
+  void swap(DeviceArray<double>* other) { for (int k = 0; k < kFields; ++k) f_[k].swap(other[k]); }
   template <class F>
   void for_each_array(const std::string& prefix, F&& f) {
     for (int k = 0; k < kFields; ++k) f(prefix + std::to_string(k), f_[k]);
@@ -60,9 +62,12 @@ class NeighborList {
  public:
   // Builds the list for particles already sorted by cell (cell c holds storage indices
   // cell_start[c] .. cell_start[c+1]). `order` maps new storage index -> index at the previous
-  // build, and is used to carry the contact history over. Returns the number of pairs.
+  // build, and is used to carry the contact history over. `spare` are six per-slot arrays the
+  // caller does not need across the rebuild (the partner shares, rewritten by every force pass):
+  // the new history is built in them and they get the old history's storage back, so no second
+  // history is held. Returns the number of pairs.
   long build(const CellGrid& grid, const int32_t* cell_start, const ParticleView& p, double skin,
-             const int32_t* order, bool carry_history) {
+             const int32_t* order, bool carry_history, DeviceArray<double>* spare) {
     const int n = p.n;
     count_.resize(n);
     new_start_.resize(n + 1);
@@ -85,8 +90,8 @@ class NeighborList {
       for_each_candidate(grid, cell_start, p, skin, i, [&](int j) { partner[s++] = j; });
     }
 
-    new_history_.resize(pairs);
-    PairHistoryView nh = new_history_.view();
+    for (int k = 0; k < PairHistory::kFields; ++k) spare[k].resize(pairs);
+    PairHistoryView nh = PairHistory::view_of(spare);
     if (carry_history && pairs_ > 0) {
       PairHistoryView oh = history_.view();
       const int32_t* old_start = start_.data();
@@ -118,7 +123,7 @@ class NeighborList {
     }
     start_.swap(new_start_);
     partner_.swap(new_partner_);
-    history_.swap(new_history_);
+    history_.swap(spare);
     pairs_ = pairs;
     build_reverse(n);
     return pairs;
@@ -141,8 +146,7 @@ class NeighborList {
   long pairs() const { return pairs_; }
   std::size_t bytes() const {
     return start_.bytes() + partner_.bytes() + rev_start_.bytes() + rev_slot_.bytes() +
-           history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes() +
-           new_history_.bytes();
+           history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes();
   }
 
  private:
@@ -218,7 +222,7 @@ class NeighborList {
 
   DeviceArray<int32_t> start_, partner_, rev_start_, rev_slot_, rev_count_;
   DeviceArray<int32_t> count_, new_start_, new_partner_;
-  PairHistory history_, new_history_;
+  PairHistory history_;
   ExclusiveScan scan_;
   long pairs_ = 0;
 };

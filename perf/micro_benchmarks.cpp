@@ -29,17 +29,12 @@
 
 #include "host/agglomerate.h"
 #include "host/case_file.h"
+#include "host/engine.h"
 #include "host/errors.h"
 #include "host/materials.h"
 #include "host/simulation.h"
-#include "kernels/bonds.h"
-#include "kernels/cell_sort.h"
-#include "kernels/force_assembly.h"
 #include "kernels/integrator.h"
-#include "kernels/neighbor_list.h"
-#include "kernels/pair_forces.h"
 #include "kernels/reductions.h"
-#include "kernels/tracked_particles.h"
 #include "tests/physics_helpers.h"
 
 namespace odem::perf {
@@ -164,200 +159,40 @@ SimulationConfig scene_config(const SceneOptions& o) {
   return c;
 }
 
-template <class T>
-void upload_vector(DeviceArray<T>& a, const std::vector<T>& v) {
-  a.resize(v.size());
-  a.upload(v.data(), v.size());
-}
-
-// The device state of one scene, driven kernel by kernel as Simulation::Impl does
-// (host/simulation.cpp), with each phase callable on its own.
+// The device state of one scene (host/engine.h, as the engine runs it), with each phase of a
+// step callable on its own.
 class Scene {
  public:
-  explicit Scene(const SimulationConfig& c) : cfg_(c) {
-    const int n = static_cast<int>(c.particles.size());
-    double r_max = 0.0;
-    for (double r : c.particles.radius) r_max = std::max(r_max, r);
-    skin_ = c.skin > 0.0 ? c.skin : 0.2 * r_max;  // the engine's default
-    const double cell = 2.0 * r_max + skin_;
-    grid_ = {c.domain_min.x, c.domain_min.y, c.domain_min.z, 1.0 / cell,
-             static_cast<int>(std::ceil((c.domain_max.x - c.domain_min.x) / cell)),
-             static_cast<int>(std::ceil((c.domain_max.y - c.domain_min.y) / cell)),
-             static_cast<int>(std::ceil((c.domain_max.z - c.domain_min.z) / cell))};
-    upload_particles();
-    upload_vector(params_, build_pair_table(c));
-    std::vector<Wall> w;
-    for (const WallSpec& s : c.walls) w.push_back(s.wall);
-    upload_vector(walls_, w);
-    for (auto& a : wall_f_) upload_vector(a, std::vector<double>(w.size() * n, 0.0));
-    upload_vector(wall_touching_, std::vector<uint8_t>(w.size() * n, 0));
-    upload_bonds();
-    sort_particles();
-    build_lists(/*carry_history=*/false);
+  explicit Scene(const SimulationConfig& c) : engine_(c) {
     // Every slot gets its bond (-1 here without bonds), so the generic kernels can run too.
-    if (c.bonds.empty()) find_bond_slots();
-    pair_forces<RollingModel::epsd2, false>();
-    contacts_ = count_nonzero(share_touching_.data(), pairs_);
-    if (bonds()) bond_forces();
+    if (c.bonds.empty()) engine_.find_bond_slots();
+    contacts_ = count_nonzero(engine_.shares.touching(), engine_.neighbors.pairs());
   }
 
-  // Rebuild, part 1: counting sort by cell and reorder of every per-particle array.
-  void sort_particles() {
-    sorter_.sort(grid_, particles_.view());
-    const int32_t* order = sorter_.order();
-    permuter_.apply(particles_, order);
-    const int n = particles(), n_walls = static_cast<int>(walls_.size());
-    auto permute_walls = [&](auto& a, auto& scratch) {
-      scratch.resize(a.size());
-      for (int w = 0; w < n_walls; ++w)
-        gather_by_order(scratch.data() + static_cast<std::size_t>(w) * n,
-                        a.data() + static_cast<std::size_t>(w) * n, order, n);
-      a.swap(scratch);
-    };
-    for (auto& a : wall_f_) permute_walls(a, wall_scratch_);
-    permute_walls(wall_touching_, wall_touching_scratch_);
-  }
-
-  // Rebuild, part 2: Verlet list with the contact history carried over, reverse list, partner
-  // share slots, index by global id and the bond of each slot.
-  void build_lists(bool carry_history = true) {
-    pairs_ = neighbors_.build(grid_, sorter_.cell_start(), particles_.view(), skin_,
-                              sorter_.order(), carry_history);
-    for (auto& a : share_f_) a.resize(pairs_);
-    share_touching_.resize(pairs_);
-    uint8_t* touching = share_touching_.data();
-    const long slots = pairs_;
-    ODEM_FOR(touching)
-    for (long s = 0; s < slots; ++s) touching[s] = 1;  // as the engine: every slot may touch
-    index_of_gid_.resize(particles());
-    index_particles_by_gid(particles_.view(), index_of_gid_.data());
-    if (bonds()) find_bond_slots();
-    reset_reference_positions(particles_.view());
-  }
+  // Rebuild, part 1: particle guards, counting sort by cell, reorder of every per-particle array.
+  void sort_particles() { engine_.sort_and_reorder(); }
+  // Rebuild, part 2: Verlet list with the contact history carried over, partner share slots,
+  // index by global id, the bond of each slot.
+  void build_lists() { engine_.build_lists(/*carry_history=*/true); }
 
   template <RollingModel R, bool HasBonds>
-  void pair_forces() {
-    compute_pair_forces<R, HasBonds>(particles_.view(), neighbors_.view(),
-                                     neighbors_.history().view(), shares(), params_.data(),
-                                     n_materials(), bond_of_slot_.data(), bonds_.view().broken,
-                                     cfg_.dt);
-  }
-
-  long bond_forces() {
-    return compute_bond_forces(particles_.view(), bonds_.view(), bond_params_, cfg_.dt, 0);
-  }
-
+  void pair_forces() { engine_.pair_forces<R, HasBonds>(engine_.cfg.dt); }
+  long bond_forces() { return engine_.bond_forces(engine_.cfg.dt); }
   // The force assembly with the kick of dt = 0: the state stays as it is.
   template <RollingModel R, bool HasWalls, bool HasBonds>
-  void assemble() {
-    assemble_forces_and_kick<R, HasWalls, HasBonds>(
-        particles_.view(), neighbors_.view(), shares(), bonds_.view(),
-        {bonds_.by_gid_start(), bonds_.by_gid_entry()}, walls_.data(),
-        static_cast<int>(walls_.size()), wall_history(), params_.data(), n_materials(),
-        cfg_.gravity, cfg_.dt, 0.0);
-  }
-
+  void assemble() { engine_.assemble<R, HasWalls, HasBonds>(engine_.cfg.dt, 0.0); }
   // Kick and drift with dt = 0 (positions stay, the loop does its full work).
-  double integrate() { return kick_and_drift(particles_.view(), 0.0); }
+  double integrate() { return kick_and_drift(engine_.particles.view(), 0.0); }
 
-  int particles() const { return static_cast<int>(cfg_.particles.size()); }
-  long pairs() const { return pairs_; }
-  long bonds() const { return bonds_.size(); }
+  int particles() const { return static_cast<int>(engine_.cfg.particles.size()); }
+  long pairs() const { return engine_.neighbors.pairs(); }
+  long bonds() const { return engine_.bonds.size(); }
   long contacts() const { return contacts_; }  // touching pairs of the scene as built
-  const SimulationConfig& config() const { return cfg_; }
+  const SimulationConfig& config() const { return engine_.cfg; }
 
  private:
-  int n_materials() const { return static_cast<int>(cfg_.materials.size()); }
-  PartnerShareView shares() {
-    return {share_f_[0].data(), share_f_[1].data(), share_f_[2].data(), share_f_[3].data(),
-            share_f_[4].data(), share_f_[5].data(), share_touching_.data()};
-  }
-  WallHistoryView wall_history() {
-    return {wall_f_[0].data(), wall_f_[1].data(), wall_f_[2].data(), wall_f_[3].data(),
-            wall_f_[4].data(), wall_f_[5].data(), wall_touching_.data()};
-  }
-
-  void upload_particles() {
-    const ParticleSpec& s = cfg_.particles;
-    const int n = particles();
-    particles_.resize(n);
-    std::vector<double> buf(n);
-    auto put = [&](int field, auto&& value_of) {
-      for (int i = 0; i < n; ++i) buf[i] = value_of(i);
-      particles_.field(field).upload(buf.data(), n);
-    };
-    put(kPosX, [&](int i) { return s.position[i].x; });
-    put(kPosY, [&](int i) { return s.position[i].y; });
-    put(kPosZ, [&](int i) { return s.position[i].z; });
-    put(kRefX, [&](int i) { return s.position[i].x; });
-    put(kRefY, [&](int i) { return s.position[i].y; });
-    put(kRefZ, [&](int i) { return s.position[i].z; });
-    put(kVelX, [&](int i) { return s.velocity[i].x; });
-    put(kVelY, [&](int i) { return s.velocity[i].y; });
-    put(kVelZ, [&](int i) { return s.velocity[i].z; });
-    put(kOmegaX, [&](int i) { return s.angular_velocity[i].x; });
-    put(kOmegaY, [&](int i) { return s.angular_velocity[i].y; });
-    put(kOmegaZ, [&](int i) { return s.angular_velocity[i].z; });
-    for (int f : {kForceX, kForceY, kForceZ, kTorqueX, kTorqueY, kTorqueZ})
-      put(f, [](int) { return 0.0; });
-    put(kRadius, [&](int i) { return s.radius[i]; });
-    put(kInvMass, [&](int i) { return particle_inverse_mass(cfg_, i).mass; });
-    put(kInvInertia, [&](int i) { return particle_inverse_mass(cfg_, i).inertia; });
-    particles_.material().upload(s.material.data(), n);
-    particles_.flags().upload(s.flags.data(), n);
-    std::vector<int64_t> gid(n);
-    std::iota(gid.begin(), gid.end(), 0);
-    particles_.gid().upload(gid.data(), n);
-  }
-
-  // The bond arrays, empty without bonds (their per-particle lists then exist, all empty).
-  void upload_bonds() {
-    const BondModelSpec& m = cfg_.bond_model;
-    bond_params_ = {m.youngs_modulus, m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio)),
-                    m.radius_ratio, m.damping, m.tensile_strength, m.shear_strength,
-                    m.tension_only ? 1 : 0};
-    const ParticleSpec& s = cfg_.particles;
-    std::vector<int64_t> gi, gj;
-    std::vector<double> length0;
-    std::vector<BondConstants> constants;
-    for (const BondSpec& b : cfg_.bonds) {
-      const InverseMass ia = particle_inverse_mass(cfg_, b.a);
-      const InverseMass ib = particle_inverse_mass(cfg_, b.b);
-      gi.push_back(b.a);
-      gj.push_back(b.b);
-      length0.push_back(norm(s.position[b.a] - s.position[b.b]));
-      constants.push_back(bond_constants(bond_params_,
-                                         m.radius_ratio * std::min(s.radius[b.a], s.radius[b.b]),
-                                         length0.back(), reduced_mass(ia.mass, ib.mass),
-                                         reduced_mass(ia.inertia, ib.inertia)));
-    }
-    bonds_.upload(gi, gj, length0, constants, particles());
-  }
-
-  void find_bond_slots() {
-    refresh_bond_ends(bonds_.view(), index_of_gid_.data());
-    bond_of_slot_.resize(pairs_);
-    find_bonds_of_slots(particles_.view(), neighbors_.view(), bonds_.view(), bonds_.by_gid_start(),
-                        bonds_.by_gid_entry(), bond_of_slot_.data());
-  }
-
-  SimulationConfig cfg_;
-  double skin_ = 0.0;
-  CellGrid grid_{};
-  ParticleArrays particles_;
-  DeviceArray<PairParams> params_;
-  DeviceArray<Wall> walls_;
-  DeviceArray<double> wall_f_[6], wall_scratch_;
-  DeviceArray<uint8_t> wall_touching_, wall_touching_scratch_;
-  CellSort sorter_;
-  Permuter permuter_;
-  NeighborList neighbors_;
-  long pairs_ = 0, contacts_ = 0;
-  DeviceArray<double> share_f_[6];
-  DeviceArray<uint8_t> share_touching_;
-  DeviceArray<int32_t> index_of_gid_, bond_of_slot_;
-  BondArrays bonds_;
-  BondParams bond_params_{};
+  Engine engine_;
+  long contacts_ = 0;
 };
 
 // Scenes are built once and shared by the benchmarks that use them.
