@@ -171,6 +171,20 @@ class SignalGuard {
   void (*old_term_)(int);
 };
 
+// The time-step check's limits (timestep_check.h) as the run used them; an absent limit (no
+// impacts, no bonds) is null.
+nlohmann::json time_step_json(const SimulationConfig& config) {
+  const TimeStepLimits l = compute_time_step_limits(config);
+  auto limit = [](double t) { return std::isfinite(t) ? nlohmann::json(t) : nlohmann::json(nullptr); };
+  return {{"dt", config.dt},
+          {"rayleigh_time", limit(l.rayleigh_time)},
+          {"hertz_time", limit(l.hertz_time)},
+          {"bond_time", limit(l.bond_time)},
+          {"dt_max_recommended", limit(l.dt_max_recommended)},
+          {"limiting", l.limiting},
+          {"dt_over_recommended", limit(config.dt / l.dt_max_recommended)}};
+}
+
 }  // namespace
 
 std::string build_info() {
@@ -357,6 +371,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
                                        {"translational_energy", a.translational_energy},
                                        {"rotational_energy", a.rotational_energy},
                                        {"components", a.components}});
+  summary["time_step"] = time_step_json(config);
   summary["stopped_at_rest"] = sim.step() < total;
   summary["impact"] = impact_json(config);
   if (config.analysis.crater)

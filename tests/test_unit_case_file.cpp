@@ -9,6 +9,7 @@
 #include "host/case_file.h"
 #include "host/errors.h"
 #include "host/materials.h"
+#include "host/run_driver.h"
 #include "host/snapshot.h"
 #include "host/timestep_check.h"
 
@@ -605,5 +606,26 @@ TEST(TimeStepCheck, HertzTimeOfTheFastestImpact) {
                                                        kHertzFraction * limits.hertz_time));
 }
 
+
+// summary.json "time_step" holds the limits the check computed (cases/README.md): the sand
+// grains at rest without gravity have no impacts (hertz_time null) and no bonds (bond_time null).
+TEST(TimeStepCheck, SummaryRecordsTheLimits) {
+  SimulationConfig c = load(kBase, {"simulation.gravity=[0,0,0]", "particles.0.velocity=[[0,0,0]]",
+                                    "simulation.end_time=1e-6", "output.snapshot_every=0"});
+  c.output.dir = (fs::temp_directory_path() / "odem_test_time_step_summary").string();
+  fs::remove_all(c.output.dir);
+  RunOptions quiet;
+  quiet.quiet = true;
+  const nlohmann::json ts = run_case(c, quiet).summary.at("time_step");
+  const TimeStepLimits limits = compute_time_step_limits(c);
+  EXPECT_EQ(ts.at("dt").get<double>(), 1e-7);
+  EXPECT_EQ(ts.at("rayleigh_time").get<double>(), limits.rayleigh_time);
+  EXPECT_TRUE(ts.at("hertz_time").is_null());
+  EXPECT_TRUE(ts.at("bond_time").is_null());
+  EXPECT_EQ(ts.at("dt_max_recommended").get<double>(), kRayleighFraction * limits.rayleigh_time);
+  EXPECT_EQ(ts.at("limiting").get<std::string>(), limits.limiting);
+  EXPECT_DOUBLE_EQ(ts.at("dt_over_recommended").get<double>(), 1e-7 / limits.dt_max_recommended);
+  fs::remove_all(c.output.dir);
+}
 }  // namespace
 }  // namespace odem
