@@ -503,7 +503,7 @@ def strength_label(s):
         return "sigma_p unknown"
     e = int(math.floor(math.log10(s))) if s > 0 else 0
     m = s / 10 ** e if s > 0 else 0
-    return "sigma_p = %g e%d N/m^2" % (round(m, 2), e) if abs(m - 1) > 1e-9 else "sigma_p = 1e%d N/m^2" % e
+    return "sigma_p = %ge%d N/m^2" % (round(m, 2), e) if abs(m - 1) > 1e-9 else "sigma_p = 1e%d N/m^2" % e
 
 
 def campaign_plot(rows, xkey, xlabel, xscale, path, title, guide=None):
@@ -531,6 +531,37 @@ def campaign_plot(rows, xkey, xlabel, xscale, path, title, guide=None):
     return path
 
 
+def campaign_spreading(run_dirs, rows, path, h):
+    """Where the projectile's grains end, per bond strength (rows) and K_w/K_v (curves): the
+    frequency of their radius r from the crater axis and of their depth (the paper's figure of
+    the r and depth distributions; crater/projectile_hist_r.csv and _depth.csv of each run)."""
+    by_name = {os.path.basename(os.path.normpath(d)): d for d in run_dirs}
+    strengths = sorted({r["strength"] for r in rows})
+    fig, axes = plt.subplots(len(strengths), 2, figsize=(11, 3.2 * len(strengths)), squeeze=False,
+                             constrained_layout=True)
+    for k, s in enumerate(strengths):
+        sel = sorted([r for r in rows if r["strength"] == s], key=lambda r: r["spin"])
+        for r in sel:
+            d = analysis_dir(by_name[r["run"]])
+            label = "K_w/K_v = %g %%" % (100.0 * r["spin"])
+            for ax, name, lo, hi in ((axes[k][0], "projectile_hist_r.csv", "r_lo", "r_hi"),
+                                     (axes[k][1], "projectile_hist_depth.csv", "depth_lo", "depth_hi")):
+                t = read_csv(os.path.join(d, name)) if d else None
+                if not t or t["count"].sum() == 0:
+                    continue
+                mid = 0.5 * (t[lo] + t[hi])
+                ax.plot(mid, t["count"] / t["count"].sum(), "o-", ms=3, label=label)
+        axes[k][0].set_xlabel("radius r of the projectile's grains from the crater axis (m)")
+        axes[k][1].set_xlabel("depth of the projectile's grains (m, > 0 below the surface)")
+        for ax in axes[k]:
+            ax.set_ylabel("frequency")
+            ax.set_title(strength_label(s), fontsize=9)
+        axes[k][0].legend(fontsize=7)
+    fig.suptitle("Final positions of the projectile's grains, h = %g m" % h)
+    save_figure(fig, path, 110)
+    return path
+
+
 def campaign_figures(run_dirs, out):
     os.makedirs(out, exist_ok=True)
     rows = campaign_rows(run_dirs)
@@ -555,6 +586,7 @@ def campaign_figures(run_dirs, out):
         sel = [r for r in rows if abs(r["h"] - h) <= 1e-9 * max(1.0, abs(h))]
         made.append(campaign_plot(sel, "spin", "K_w/K_v (%)", 100.0, os.path.join(out, "campaign_vs_spin.png"),
                                   "Spinning projectiles, h = %g m" % h))
+        made.append(campaign_spreading(run_dirs, sel, os.path.join(out, "campaign_spreading.png"), h))
     else:
         note("no spinning runs (impact.spin_energy_ratio > 0); no figure vs K_w/K_v")
     return made

@@ -227,6 +227,22 @@ TEST_F(Campaign, RunsSkipsAndResumes) {
   EXPECT_EQ(resumed["steps"], summary_a["steps"]);
   EXPECT_EQ(resumed["crater"]["diameter"], summary_a["crater"]["diameter"]);  // null when no crater
   EXPECT_EQ(resumed["crater"], summary_a["crater"]);  // every crater metric, bitwise
+
+  // 4. The campaign figures of host/crater_figures.py over both runs (spinning, one height): the
+  //    table, the metrics against K_w/K_v and the spreading of the projectile's grains, as PNG.
+  const fs::path figures = dir_ / "figures";
+  const std::string cmd = kPython + " '" + std::string(ODEM_SOURCE_DIR) + "/host/crater_figures.py' '" +
+                          a.string() + "' '" + b.string() + "' --out '" + figures.string() + "' > '" +
+                          (dir_ / "figures.out").string() + "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(dir_ / "figures.out");
+  std::vector<std::string> table = split(read_file(figures / "campaign.csv"), '\n');
+  while (!table.empty() && table.back().empty()) table.pop_back();
+  EXPECT_EQ(table.size(), 3u);  // header + 2 runs
+  for (const char* png : {"campaign_vs_spin.png", "campaign_spreading.png"}) {
+    ASSERT_TRUE(fs::exists(figures / png)) << png << "\n" << read_file(dir_ / "figures.out");
+    EXPECT_EQ(read_file(figures / png).substr(0, 8), "\x89PNG\r\n\x1a\n") << png;
+  }
+  EXPECT_FALSE(fs::exists(figures / "campaign_vs_h.png"));  // no run without spin
 }
 
 TEST_F(Campaign, BadCampaignFileIsExitStatus2) {
