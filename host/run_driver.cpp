@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <limits>
 #include <cstdio>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -171,6 +172,14 @@ class SignalGuard {
   void (*old_term_)(int);
 };
 
+// CPU time of the process, all threads (s): with one thread the cost of a run even when other
+// jobs share the cores (perf/dt_sweep.py --cost cpu).
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 // The time-step check's limits (timestep_check.h) as the run used them; an absent limit (no
 // impacts, no bonds) is null.
 nlohmann::json time_step_json(const SimulationConfig& config) {
@@ -272,7 +281,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
 
   ProgressLine progress(!options.quiet, config.output.progress_every, total,
                         config.particles.size());
-  double stepping_seconds = 0.0;
+  double stepping_seconds = 0.0, stepping_cpu_seconds = 0.0;
   bool warned_removal = !sim.removed().empty();  // a resumed run warned before
   if (!resuming) {
     write_events(0);
@@ -286,7 +295,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
     if (snapshot_period > 0) next = std::min(next, (sim.step() / snapshot_period + 1) * snapshot_period);
     next = std::min(next, (sim.step() / track_period + 1) * track_period);
     const long chunk = std::min(next - sim.step(), 1000L);
-    const double t0 = omp_get_wtime();
+    const double t0 = omp_get_wtime(), cpu0 = process_cpu_seconds();
     try {
       sim.advance(chunk);
     } catch (const GuardError& e) {
@@ -294,6 +303,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
       throw;
     }
     stepping_seconds += omp_get_wtime() - t0;
+    stepping_cpu_seconds += process_cpu_seconds() - cpu0;
     if (!warned_removal && !sim.removed().empty()) {
       warned_removal = true;
       if (!options.quiet)
@@ -336,6 +346,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
       {"simulated_time", sim.time()},
       {"setup_seconds", setup_seconds},
       {"wall_seconds", stepping_seconds},
+      {"cpu_seconds", stepping_cpu_seconds},
       {"particle_steps_per_second", stepping_seconds > 0 ? n * sim.step() / stepping_seconds : 0.0},
       {"phase_seconds",
        {{"neighbour_build", k.build_seconds},

@@ -15,7 +15,8 @@ half the skin) and any other --set key (--axis), on:
              run at a quarter of the smallest dt (engine's skin); the RMS distance of the final
              projectile-grain positions from the reference (in grain diameters) is reported too.
 
-Writes OUT/dt_sweep.csv, OUT/dt_sweep.md and OUT/dt_sweep.png (stepping wall time against error,
+Writes OUT/dt_sweep.csv, OUT/dt_sweep.md and OUT/dt_sweep.png (stepping wall time, or with
+--cost cpu the CPU time of one-thread runs, against error,
 Pareto front marked) and names, per scene, the cheapest setting within the tolerance.
 """
 import argparse
@@ -207,7 +208,8 @@ def sweep_scene(name, args, rows):
           f"recommended dt <= {dt_max:.3g} s ({limiting})", flush=True)
 
     def run_one(tag, sets):
-        r = odem_runs.run(args.odem, case, scratch / tag, {**base, **sets}, threads=THREADS[family])
+        threads = 1 if args.cost == "cpu" else THREADS[family]
+        r = odem_runs.run(args.odem, case, scratch / tag, {**base, **sets}, threads=threads)
         if r.exit_code != 0:
             print(f"  {tag}: exit {r.exit_code}: {r.guard_message()}", flush=True)
         return r
@@ -218,7 +220,7 @@ def sweep_scene(name, args, rows):
         reference = run_one("reference", {"simulation.dt": repr(dt_ref)})
         if reference.exit_code != 0:
             raise SystemExit(f"dt_sweep: the reference run of {name} failed")
-        print(f"  reference dt {dt_ref:.3g} s: {reference.summary['wall_seconds']:.1f} s", flush=True)
+        print(f"  reference dt {dt_ref:.3g} s: {reference.summary[args.cost_key]:.1f} s", flush=True)
     extra = [[(k, v) for v in values] for k, values in args.axis]
     for fraction, skin, *others in itertools.product(fractions, skins, *extra):
         dt = fraction * dt_max
@@ -229,7 +231,7 @@ def sweep_scene(name, args, rows):
                **dict(others), "exit_code": r.exit_code, "elapsed_seconds": r.elapsed}
         if r.exit_code == 0:
             s = r.summary
-            row.update({"steps": s["steps"], "wall_seconds": s["wall_seconds"],
+            row.update({"steps": s["steps"], "wall_seconds": s[args.cost_key],
                         "rebuilds": s["counts"]["neighbour_rebuilds"]})
             row.update(FAMILY[family](case, r, reference))
         else:
@@ -272,7 +274,7 @@ def write_outputs(rows, limits, args):
         w.writerows(rows)
 
     lines = ["# dt sweep", "", f"odem: `{args.odem}`; tolerance {args.tolerance:g}; "
-             "wall = stepping seconds (summary.json wall_seconds).", ""]
+             f"wall = stepping seconds (summary.json {args.cost_key}).", ""]
     for name, (dt_max, limiting) in limits.items():
         scene_rows = [r for r in rows if r["scene"] == name]
         metrics = [k for k in fields if k.endswith("_error") or k in ("D_c", "delta", "broken_bonds",
@@ -329,7 +331,7 @@ def plot(rows, limits, args):
         ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1, 2, 5)))
         ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.set_xlabel("stepping wall time (s)")
+        ax.set_xlabel("stepping CPU time, one thread (s)" if args.cost == "cpu" else "stepping wall time (s)")
         ax.set_ylabel("error")
         ax.legend(fontsize=7)
     fig.tight_layout()
@@ -351,9 +353,14 @@ def main():
     p.add_argument("--crater-case", default=str(ROOT / "cases/crater/demo.toml"))
     p.add_argument("--end-time", type=float, default=0.05, help="crater: simulated s (default 0.05)")
     p.add_argument("--tolerance", type=float, default=0.01, help="error bound (default 0.01)")
+    p.add_argument("--cost", choices=("wall", "cpu"), default="wall",
+                   help="run time measure: stepping wall time (default; the machine must be idle) "
+                        "or, with every run on one thread, its CPU time (robust when other jobs "
+                        "share the cores)")
     p.add_argument("--smoke", action="store_true",
                    help="tiny settings: two dt per scene, one skin, crater to 0.4 ms")
     args = p.parse_args()
+    args.cost_key = "cpu_seconds" if args.cost == "cpu" else "wall_seconds"
     scenes = args.scenes.split(",")
     for s in scenes:
         if s not in SCENES:

@@ -608,7 +608,8 @@ TEST(TimeStepCheck, HertzTimeOfTheFastestImpact) {
 
 
 // summary.json "time_step" holds the limits the check computed (cases/README.md): the sand
-// grains at rest without gravity have no impacts (hertz_time null) and no bonds (bond_time null).
+// grains at rest without gravity have no impacts (hertz_time null) and no bonds (bond_time null);
+// "cpu_seconds" times the stepping.
 TEST(TimeStepCheck, SummaryRecordsTheLimits) {
   SimulationConfig c = load(kBase, {"simulation.gravity=[0,0,0]", "particles.0.velocity=[[0,0,0]]",
                                     "simulation.end_time=1e-6", "output.snapshot_every=0"});
@@ -616,7 +617,8 @@ TEST(TimeStepCheck, SummaryRecordsTheLimits) {
   fs::remove_all(c.output.dir);
   RunOptions quiet;
   quiet.quiet = true;
-  const nlohmann::json ts = run_case(c, quiet).summary.at("time_step");
+  const nlohmann::json summary = run_case(c, quiet).summary;
+  const nlohmann::json ts = summary.at("time_step");
   const TimeStepLimits limits = compute_time_step_limits(c);
   EXPECT_EQ(ts.at("dt").get<double>(), 1e-7);
   EXPECT_EQ(ts.at("rayleigh_time").get<double>(), limits.rayleigh_time);
@@ -625,6 +627,10 @@ TEST(TimeStepCheck, SummaryRecordsTheLimits) {
   EXPECT_EQ(ts.at("dt_max_recommended").get<double>(), kRayleighFraction * limits.rayleigh_time);
   EXPECT_EQ(ts.at("limiting").get<std::string>(), limits.limiting);
   EXPECT_DOUBLE_EQ(ts.at("dt_over_recommended").get<double>(), 1e-7 / limits.dt_max_recommended);
+  // The stepping's CPU time: positive, and no more than its wall time on every thread.
+  const double cpu = summary.at("cpu_seconds").get<double>();
+  EXPECT_GT(cpu, 0.0);
+  EXPECT_LE(cpu, summary.at("wall_seconds").get<double>() * summary.at("threads").get<int>() + 1e-3);
   fs::remove_all(c.output.dir);
 }
 }  // namespace
