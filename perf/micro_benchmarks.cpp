@@ -164,8 +164,12 @@ SimulationConfig scene_config(const SceneOptions& o) {
 class Scene {
  public:
   explicit Scene(const SimulationConfig& c) : engine_(c) {
-    // Every slot gets its bond (-1 here without bonds), so the generic kernels can run too.
-    if (c.bonds.empty()) engine_.find_bond_slots();
+    // Without bonds: empty per-particle bond lists and every slot's bond (-1), so the generic
+    // bond-capable kernels can run too (the engine allocates neither for such a scene).
+    if (c.bonds.empty()) {
+      engine_.bonds.upload({}, {}, {}, {}, particles());
+      engine_.find_bond_slots();
+    }
     contacts_ = count_nonzero(engine_.shares.touching(), engine_.neighbors.pairs());
   }
 
