@@ -189,7 +189,7 @@ def floats(text):
     return [float(x) for x in text.split(",")]
 
 
-def sweep_scene(name, args, rows):
+def sweep_scene(name, args, rows, spread):
     family, case, fractions, skins = SCENES[name]
     if name == "crater":
         case = Path(args.crater_case)
@@ -221,6 +221,19 @@ def sweep_scene(name, args, rows):
         if reference.exit_code != 0:
             raise SystemExit(f"dt_sweep: the reference run of {name} failed")
         print(f"  reference dt {dt_ref:.3g} s: {reference.summary[args.cost_key]:.1f} s", flush=True)
+        if args.twin:
+            # The reference again with dt changed by 1e-4: a granular impact is chaotic, so this
+            # twin's "error" is the spread no dt can bring the metrics below.
+            twin = run_one("twin", {"simulation.dt": repr(dt_ref * (1 + 1e-4))})
+            if twin.exit_code != 0:
+                raise SystemExit(f"dt_sweep: the twin of the reference run of {name} failed")
+            row = {"scene": name, "dt": dt_ref * (1 + 1e-4), "dt_fraction": math.nan, "skin": 0.0,
+                   "exit_code": 0, "elapsed_seconds": twin.elapsed, "note": "twin of the reference",
+                   "steps": twin.summary["steps"], "wall_seconds": twin.summary[args.cost_key],
+                   "rebuilds": twin.summary["counts"]["neighbour_rebuilds"]}
+            row.update(FAMILY[family](case, twin, reference))
+            print(f"  twin dt {row['dt']:.6g} s: error {row['error']:.3g} (the chaotic spread)", flush=True)
+            spread[name] = row
     extra = [[(k, v) for v in values] for k, values in args.axis]
     for fraction, skin, *others in itertools.product(fractions, skins, *extra):
         dt = fraction * dt_max
@@ -264,14 +277,14 @@ def setting(r, axes):
             "".join(f", {k} = {r[k]}" for k, _ in axes))
 
 
-def write_outputs(rows, limits, args):
+def write_outputs(rows, limits, spread, args):
     fields = []
-    for r in rows:
+    for r in rows + list(spread.values()):
         fields += [k for k in r if k not in fields]
     with open(args.out / "dt_sweep.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)
         w.writeheader()
-        w.writerows(rows)
+        w.writerows(rows + list(spread.values()))
 
     lines = ["# dt sweep", "", f"odem: `{args.odem}`; tolerance {args.tolerance:g}; "
              f"wall = stepping seconds (summary.json {args.cost_key}).", ""]
@@ -293,6 +306,12 @@ def write_outputs(rows, limits, args):
             cells += [f"{r[k]:.3g}" if isinstance(r.get(k), float) else str(r.get(k, "")) for k in metrics]
             cells.append("*" if r in front else "")
             lines.append("| " + " | ".join(cells) + " |")
+        if name in spread:
+            t = spread[name]
+            lines += ["", f"Chaotic spread: the reference repeated at dt x (1 + 1e-4) differs from it by "
+                      f"{t['error']:.3g} (" + ", ".join(f"{k} {t[k]:.3g}" for k in metrics
+                                                       if k.endswith("_error") or k == "position_rms_diameters")
+                      + "): no setting can be shown closer to the reference than that."]
         best = cheapest(scene_rows, args.tolerance)
         lines += ["", f"Cheapest within {100 * args.tolerance:g} %: " +
                   (setting(best, args.axis) + f", {best['wall_seconds']:.3g} s, error "
@@ -300,10 +319,10 @@ def write_outputs(rows, limits, args):
         print(f"{name}: cheapest within {100 * args.tolerance:g} %: " +
               (setting(best, args.axis) if best else "none"))
     (args.out / "dt_sweep.md").write_text("\n".join(lines))
-    plot(rows, limits, args)
+    plot(rows, limits, spread, args)
 
 
-def plot(rows, limits, args):
+def plot(rows, limits, spread, args):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -326,6 +345,9 @@ def plot(rows, limits, args):
         ax.plot([r["wall_seconds"] for r in front], [max(r["error"], floor) for r in front],
                 "o-", color="tab:red", mfc="none", ms=9, label="Pareto front")
         ax.axhline(args.tolerance, color="grey", ls="--", lw=0.8, label=f"{100 * args.tolerance:g} %")
+        if name in spread:
+            ax.axhline(max(spread[name]["error"], floor), color="tab:orange", ls=":", lw=1.2,
+                       label="chaotic spread (twin of the reference)")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1, 2, 5)))
@@ -357,6 +379,9 @@ def main():
                    help="run time measure: stepping wall time (default; the machine must be idle) "
                         "or, with every run on one thread, its CPU time (robust when other jobs "
                         "share the cores)")
+    p.add_argument("--twin", action="store_true",
+                   help="crater: also run the reference at dt x (1 + 1e-4): the chaotic spread of the "
+                        "metrics, which no dt can go below (as much time as the reference)")
     p.add_argument("--smoke", action="store_true",
                    help="tiny settings: two dt per scene, one skin, crater to 0.4 ms")
     args = p.parse_args()
@@ -368,10 +393,10 @@ def main():
     if args.smoke and args.end_time == p.get_default("end_time"):
         args.end_time = 4e-4
     args.out.mkdir(parents=True, exist_ok=True)
-    rows, limits = [], {}
+    rows, limits, spread = [], {}, {}
     for name in scenes:
-        limits[name] = sweep_scene(name, args, rows)
-    write_outputs(rows, limits, args)
+        limits[name] = sweep_scene(name, args, rows, spread)
+    write_outputs(rows, limits, spread, args)
     print(f"wrote {args.out}/dt_sweep.csv, dt_sweep.md, dt_sweep.png")
     return 0
 
