@@ -42,7 +42,7 @@ class PartnerShares {
     for (auto& a : f_) a.resize(slots);
     touching_.resize(slots);
     // After a rebuild every slot counts as possibly touching: the pair kernel then clears the
-    // slots not in contact (and their history, which is already zero) on its first pass.
+    // slots not in contact (their history, already zero, and their shares) on its first pass.
     uint8_t* t = touching_.data();
     ODEM_FOR(t)
     for (long s = 0; s < slots; ++s) t[s] = 1;
@@ -55,10 +55,19 @@ class PartnerShares {
   // The six force and torque arrays: free between a force pass and the next rebuild, the
   // neighbour list builds the carried-over history in them (NeighborList::build).
   DeviceArray<double>* forces() { return f_; }
+  // Checkpoints keep the contact flags; the shares are recomputed by every force pass, and
+  // zero_forces() after a load restores "zero where not in contact".
   template <class F>
   void for_each_array(F&& f) {
-    for (int k = 0; k < 6; ++k) f("shares." + std::to_string(k), f_[k]);
     f("shares.touching", touching_);
+  }
+  void zero_forces(long slots) {
+    for (auto& a : f_) {
+      a.resize(slots);
+      double* v = a.data();
+      ODEM_FOR(v)
+      for (long s = 0; s < slots; ++s) v[s] = 0.0;
+    }
   }
   std::size_t bytes() const {
     std::size_t b = touching_.bytes();
@@ -596,6 +605,7 @@ struct Engine {
     particles.adopt_sizes();
     wall_history.adopt_particle_count(particles.size());
     neighbors.adopt_sizes();
+    shares.zero_forces(neighbors.pairs());
     if (data.blobs.count("guards.energy")) {
       const std::vector<double> energy =
           engine_detail::values_of<double>(data.blobs.at("guards.energy"), "guards.energy", path);

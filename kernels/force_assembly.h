@@ -1,5 +1,5 @@
 // Completes the force and torque on each particle after the pair and bond kernels: adds the
-// partner shares of its pairs (reverse list, fixed order), its bond shares (HasBonds), the wall
+// partner shares of its pairs (one contiguous range of the reverse list, fixed order), its bond shares (HasBonds), the wall
 // contacts (HasWalls) and gravity, then applies the
 // second half-kick of velocity Verlet (kernels/integrator.h). dt advances the wall-contact
 // history; dt_kick is the kick's step (0 when only the forces are wanted, as at start-up).
@@ -42,11 +42,9 @@ void assemble_forces_and_kick(const ParticleView p, const NeighborView nl,
   for (int i = 0; i < n; ++i) {
     Vec3 f = load3(p.fx, p.fy, p.fz, i);
     Vec3 t = load3(p.tx, p.ty, p.tz, i);
-    for (int k = nl.rev_start[i]; k < nl.rev_start[i + 1]; ++k) {
-      const int s = nl.rev_slot[k];
-      if (!share.touching[s]) continue;
-      f += Vec3{share.fx[s], share.fy[s], share.fz[s]};
-      t += Vec3{share.tx[s], share.ty[s], share.tz[s]};
+    for (int k = nl.rev_start[i]; k < nl.rev_start[i + 1]; ++k) {  // zero where not in contact
+      f += Vec3{share.fx[k], share.fy[k], share.fz[k]};
+      t += Vec3{share.tx[k], share.ty[k], share.tz[k]};
     }
     if constexpr (HasBonds) {
       const int64_t g = p.gid[i];

@@ -6,9 +6,11 @@
 // contact history of a pair (tangential and rolling springs, defined for the owner's side) is
 // carried over unchanged to the new list.
 //
-// The reverse list gives, for every particle, the slots where it is the partner: the force kernel
-// writes the partner's share of each pair into its slot and a second pass sums those shares per
-// particle in a fixed order. No atomics, and the result does not depend on thread count or device.
+// The reverse list gives, for every particle, the slots where it is the partner, in ascending
+// slot order: the force kernel writes the partner's share of slot s at rev_pos[s], the position
+// of s in that list, so that a second pass sums each particle's shares from one contiguous range
+// rev_start[j] .. rev_start[j+1], in a fixed order. No atomics, and the result does not depend on
+// thread count or device.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -23,8 +25,8 @@ namespace odem {
 struct NeighborView {
   int32_t* start;      // n + 1: slots of owner i are start[i] .. start[i+1]
   int32_t* partner;    // storage index of the partner j of each slot
-  int32_t* rev_start;  // n + 1: reverse slots of particle j are rev_start[j] .. rev_start[j+1]
-  int32_t* rev_slot;   // slot index (into partner) of each reverse entry, ascending
+  int32_t* rev_start;  // n + 1: shares of partner j are at rev_start[j] .. rev_start[j+1]
+  int32_t* rev_pos;    // where the share of each slot goes (ascending slot order per partner)
 };
 
 // History of a pair contact, one entry per slot. All zero while the pair does not touch.
@@ -130,22 +132,24 @@ class NeighborList {
   }
 
   NeighborView view() {
-    return {start_.data(), partner_.data(), rev_start_.data(), rev_slot_.data()};
+    return {start_.data(), partner_.data(), rev_start_.data(), rev_pos_.data()};
   }
   PairHistory& history() { return history_; }
-  // The list and its history (checkpoints); adopt_sizes() after they were replaced.
+  // The list and its history (checkpoints); adopt_sizes() after they were replaced rebuilds the
+  // reverse list, which follows from them.
   template <class F>
   void for_each_array(F&& f) {
     f("neighbors.start", start_);
     f("neighbors.partner", partner_);
-    f("neighbors.rev_start", rev_start_);
-    f("neighbors.rev_slot", rev_slot_);
     history_.for_each_array("neighbors.history.", f);
   }
-  void adopt_sizes() { pairs_ = static_cast<long>(partner_.size()); }
+  void adopt_sizes() {
+    pairs_ = static_cast<long>(partner_.size());
+    build_reverse(static_cast<int>(start_.size()) - 1);
+  }
   long pairs() const { return pairs_; }
   std::size_t bytes() const {
-    return start_.bytes() + partner_.bytes() + rev_start_.bytes() + rev_slot_.bytes() +
+    return start_.bytes() + partner_.bytes() + rev_start_.bytes() + rev_pos_.bytes() +
            history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes();
   }
 
@@ -178,10 +182,12 @@ class NeighborList {
   void build_reverse(int n) {
     rev_count_.resize(n);
     rev_start_.resize(n + 1);
-    rev_slot_.resize(pairs_);
+    rev_pos_.resize(pairs_);
+    new_partner_.resize(pairs_);  // free after the build: the reverse slots, sorted, then inverted
     int32_t* rc = rev_count_.data();
     int32_t* rs = rev_start_.data();
-    int32_t* slot = rev_slot_.data();
+    int32_t* slot = new_partner_.data();
+    int32_t* pos = rev_pos_.data();
     const int32_t* start = start_.data();
     const int32_t* partner = partner_.data();
     const long pairs = pairs_;
@@ -218,9 +224,12 @@ class NeighborList {
         slot[b + 1] = v;
       }
     }
+    ODEM_FOR(rs, slot, pos)
+    for (int j = 0; j < n; ++j)
+      for (int k = rs[j]; k < rs[j + 1]; ++k) pos[slot[k]] = k;
   }
 
-  DeviceArray<int32_t> start_, partner_, rev_start_, rev_slot_, rev_count_;
+  DeviceArray<int32_t> start_, partner_, rev_start_, rev_pos_, rev_count_;
   DeviceArray<int32_t> count_, new_start_, new_partner_;
   PairHistory history_;
   ExclusiveScan scan_;

@@ -7,8 +7,9 @@
 //   contact-point relative velocity v = v_i - v_j - (c_i w_i + c_j w_j) x n,
 //   force on i F = F_n n + F_t (kernels/hertz_mindlin.h), on j -F,
 //   torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r (kernels/rolling_resistance.h).
-// The owner's share goes straight into its force/torque; the partner's share is written to the
-// slot and summed per particle in kernels/force_assembly.h. Templated on the rolling model so a
+// The owner's share goes straight into its force/torque; the partner's share is written at the
+// slot's place in the reverse list (kernels/neighbor_list.h) and summed per particle in
+// kernels/force_assembly.h; a slot not in contact holds a zero share there. Templated on the rolling model so a
 // scene pays only for the model it uses, and on HasBonds: pairs joined by an intact bond get no
 // contact force (the bond carries them, kernels/bonds.h); once it breaks they collide normally.
 #pragma once
@@ -23,7 +24,8 @@
 
 namespace odem {
 
-// Partner's share of each pair force, one entry per neighbour slot; valid where touching[s] != 0.
+// Partner's share of each pair force, in reverse-list order (entry rev_pos[s] for slot s), zero
+// for a slot not in contact; touching[s] (slot order) is 1 while slot s is in contact.
 struct PartnerShareView {
   double *fx, *fy, *fz, *tx, *ty, *tz;
   uint8_t* touching;
@@ -52,10 +54,13 @@ void compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
       bool bonded = false;
       if constexpr (HasBonds) bonded = bond_of_slot[s] >= 0 && !bond_broken[bond_of_slot[s]];
       if (rsq >= radsum * radsum || bonded) {
-        if (share.touching[s]) {  // contact just ended: forget its history
+        if (share.touching[s]) {  // contact just ended: forget its history, zero its share
           share.touching[s] = 0;
           h.shear_x[s] = h.shear_y[s] = h.shear_z[s] = 0.0;
           h.roll_x[s] = h.roll_y[s] = h.roll_z[s] = 0.0;
+          const int q = nl.rev_pos[s];
+          share.fx[q] = share.fy[q] = share.fz[q] = 0.0;
+          share.tx[q] = share.ty[q] = share.tz[q] = 0.0;
         }
         continue;
       }
@@ -88,8 +93,9 @@ void compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
       f_i += f;
       t_i += m_r - ci * n_x_ft;
       const Vec3 t_j = -cj * n_x_ft - m_r;
-      share.fx[s] = -f.x; share.fy[s] = -f.y; share.fz[s] = -f.z;
-      share.tx[s] = t_j.x; share.ty[s] = t_j.y; share.tz[s] = t_j.z;
+      const int q = nl.rev_pos[s];
+      share.fx[q] = -f.x; share.fy[q] = -f.y; share.fz[q] = -f.z;
+      share.tx[q] = t_j.x; share.ty[q] = t_j.y; share.tz[q] = t_j.z;
       share.touching[s] = 1;
     }
     store3(p.fx, p.fy, p.fz, i, f_i);
