@@ -390,6 +390,27 @@ void read_simulation(const Table& root, SimulationConfig& config) {
 }
 
 // [prepare]: the bed this case starts from; it is made (and cached) before the particles are read.
+const std::vector<std::string> kAnalysisKeys = {"crater",   "figures",          "center",
+                                                "surface_z", "container_radius", "bottom_height"};
+
+// The packing region of the crater analysis must lie inside the bed, below the cut of a prepared
+// bed: checked before the bed is prepared (which can take minutes).
+void check_packing_region(const Table& root, double cut) {
+  const auto a = root.optional_table("analysis", kAnalysisKeys);
+  if (!a || !std::isfinite(cut)) return;
+  const auto crater = a->find("crater");
+  if (!crater || !crater->boolean()) return;
+  const double height = a->number_or("bottom_height", AnalysisSpec{}.bottom_height, kPositive);
+  if (height < cut) return;
+  std::ostringstream m;
+  m << "must be below the bed's surface, prepare.cut_height = " << cut
+    << " m (the packing fraction of the bottom of the bed; the paper's 20 mm is 0.26 of its bed)";
+  if (a->find("bottom_height")) a->get("bottom_height").fail(m.str());
+  std::ostringstream d;
+  d << "bottom_height = " << height << " m (the default) " << m.str() << ": set analysis.bottom_height";
+  a->fail(d.str());
+}
+
 void read_prepare(const Table& root, const fs::path& base_dir, SimulationConfig& config) {
   const auto prep = root.optional_table("prepare", {"bed_case", "bed_file", "cut_height"});
   if (!prep) return;
@@ -398,13 +419,13 @@ void read_prepare(const Table& root, const fs::path& base_dir, SimulationConfig&
   if (!fs::is_regular_file(p.bed_case)) prep->get("bed_case").fail("file not found: " + p.bed_case);
   p.bed_file = resolve_path(base_dir, prep->get("bed_file").string());
   p.cut_height = prep->number_or("cut_height", p.cut_height, kFinite);
+  check_packing_region(root, p.cut_height);
   if (!fs::is_regular_file(p.bed_file)) prepare_bed(p);
 }
 
 // [analysis]: crater metrics and figures after the run.
 void read_analysis(const Table& root, SimulationConfig& config) {
-  const auto a = root.optional_table(
-      "analysis", {"crater", "figures", "center", "surface_z", "container_radius"});
+  const auto a = root.optional_table("analysis", kAnalysisKeys);
   if (!a) return;
   AnalysisSpec& s = config.analysis;
   if (const auto c = a->find("crater")) s.crater = c->boolean();
@@ -413,6 +434,7 @@ void read_analysis(const Table& root, SimulationConfig& config) {
   if (s.crater) {
     s.surface_z = a->number_or("surface_z", s.surface_z, kFinite);
     s.container_radius = a->get("container_radius").number(kPositive);
+    s.bottom_height = a->number_or("bottom_height", s.bottom_height, kPositive);
   }
   if (s.figures && !s.crater) a->get("figures").fail("needs crater = true");
 }

@@ -100,6 +100,7 @@ struct AnalysisSpec {
   double surface_z = std::numeric_limits<double>::quiet_NaN();  // undisturbed bed surface (m);
                                   // NaN = measured on the bed at the start of the run
   double container_radius = 0.0;  // bed radius (m)
+  double bottom_height = 0.02;    // packing fraction of the bottom cylinder of this height (m)
 };
 
 // What happens to a particle whose centre leaves [domain] (simulation.outside_domain).

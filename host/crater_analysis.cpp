@@ -706,6 +706,9 @@ CraterMetrics analyse_crater(const ParticleState& final_state, const BondState& 
     m.floor_z = floor_z;
     m.bottom_height = spec.bottom_height;
     m.packing_region_radius = R - margin;
+    // A region reaching above the undisturbed surface would count the crater as "packing":
+    // no value then (null in summary.json).
+    if (floor_z + spec.bottom_height > spec.surface_z) return m;
     m.packing_after = packing_fraction(final_state, spec.center.x, spec.center.y,
                                        m.packing_region_radius, floor_z, spec.bottom_height);
     if (before_impact) {

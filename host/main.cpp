@@ -1,6 +1,7 @@
 // The odem command line:
 //   odem run CASE.toml [--out DIR] [--set key.path=value]... [--strict] [--device host|N] [--quiet]
 //            [--resume]
+//   odem analyse CASE.toml [--out DIR] [--set key.path=value]... [--quiet]
 //   odem info
 // Exit codes: 0 ok, 1 internal error, 2 bad input, 3 a run guard stopped the run, 4 output failed,
 // 130 interrupted (SIGINT/SIGTERM; a checkpoint was written, continue with --resume).
@@ -21,6 +22,7 @@ namespace {
 const char* kUsage =
     "usage: odem run CASE.toml [--out DIR] [--set key.path=value]... [--strict]\n"
     "                          [--device host|N] [--quiet] [--resume]\n"
+    "       odem analyse CASE.toml [--out DIR] [--set key.path=value]... [--quiet]\n"
     "       odem info\n"
     "       odem --help | --version\n";
 
@@ -87,6 +89,30 @@ int run_command(int argc, char** argv) {
   return 0;
 }
 
+// `odem analyse`: the crater analysis (and figures) of a finished run folder again, with the
+// case's [analysis] as it is now (e.g. after changing analysis.bottom_height).
+int analyse_command(int argc, char** argv) {
+  if (argc < 3) throw odem::InputError(std::string("'odem analyse' needs a case file\n") + kUsage);
+  std::string case_path = argv[2], out_dir;
+  std::vector<std::string> overrides;
+  bool quiet = false;
+  for (int k = 3; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto value = [&](const char* flag) {
+      if (k + 1 >= argc) throw odem::InputError(std::string(flag) + " needs a value");
+      return std::string(argv[++k]);
+    };
+    if (a == "--out") out_dir = value("--out");
+    else if (a == "--set") overrides.push_back(value("--set"));
+    else if (a == "--quiet") quiet = true;
+    else throw odem::InputError("unknown option '" + a + "'\n" + kUsage);
+  }
+  odem::SimulationConfig config = odem::load_case_file(case_path, overrides);
+  if (!out_dir.empty()) config.output.dir = out_dir;
+  odem::analyse_run(config, quiet);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -105,6 +131,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (cmd == "run") return run_command(argc, argv);
+    if (cmd == "analyse") return analyse_command(argc, argv);
     throw odem::InputError("unknown command '" + cmd + "'\n" + kUsage);
   } catch (const odem::InputError& e) {
     std::fprintf(stderr, "odem: error: %s\n", e.what());

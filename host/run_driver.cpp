@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <cstdio>
 #include <ctime>
@@ -100,6 +101,7 @@ void analyse(const SimulationConfig& c, const ParticleState& before, const Parti
   CraterAnalysisSpec spec;
   spec.center = c.analysis.center;
   spec.container_radius = c.analysis.container_radius;
+  spec.bottom_height = c.analysis.bottom_height;
   spec.surface_z = std::isnan(c.analysis.surface_z) ? free_surface_height(before, spec)
                                                     : c.analysis.surface_z;
   const CraterMetrics m = analyse_crater(after, bonds, spec, &before);
@@ -195,6 +197,35 @@ nlohmann::json time_step_json(const SimulationConfig& config) {
 }
 
 }  // namespace
+
+nlohmann::json analyse_run(const SimulationConfig& config, bool quiet) {
+  const std::string& dir = config.output.dir;
+  if (!config.analysis.crater)
+    throw InputError(config.case_file + ": odem analyse needs [analysis] crater = true");
+  const std::string summary_path = dir + "/summary.json";
+  if (!std::filesystem::exists(summary_path))
+    throw InputError(dir + ": no summary.json: not a finished run (odem run the case first)");
+  std::string last;  // snapshot names are zero-padded: the last by name is the last in time
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("snapshot_", 0) == 0 && e.path().extension() == ".h5" && name > last) last = name;
+  }
+  const std::string first = SnapshotSeries::file_name(0);
+  if (last.empty() || !std::filesystem::exists(dir + "/" + first))
+    throw InputError(dir + ": needs the snapshots of the run (" + first + " and the final one)");
+  nlohmann::json summary;
+  try {
+    std::ifstream in(summary_path);
+    summary = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(summary_path + ": not valid JSON (" + e.what() + ")");
+  }
+  analyse(config, read_snapshot(dir + "/" + first), read_snapshot(dir + "/" + last),
+          read_snapshot_bonds(dir + "/" + last), summary, quiet);
+  write_summary(summary_path, summary);
+  if (config.analysis.figures) draw_figures(dir, quiet);
+  return summary;
+}
 
 std::string build_info() {
   std::ostringstream s;

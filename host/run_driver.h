@@ -27,6 +27,12 @@ struct RunResult {
 // Runs the case; throws InputError / RunError / OutputError (see errors.h).
 RunResult run_case(const SimulationConfig& config, const RunOptions& options);
 
+// The crater analysis of a finished run in config.output.dir again (`odem analyse`): the first
+// and the last snapshot there, the case's [analysis] as given; replaces summary.json's "crater"
+// section and the crater/ files (and the figures with analysis.figures). Throws InputError when
+// the case has no crater analysis or the folder holds no finished run.
+nlohmann::json analyse_run(const SimulationConfig& config, bool quiet);
+
 // Build options, offload target and devices seen, as printed by `odem info`.
 std::string build_info();
 

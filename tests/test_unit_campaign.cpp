@@ -243,6 +243,35 @@ TEST_F(Campaign, RunsSkipsAndResumes) {
     EXPECT_EQ(read_file(figures / png).substr(0, 8), "\x89PNG\r\n\x1a\n") << png;
   }
   EXPECT_FALSE(fs::exists(figures / "campaign_vs_h.png"));  // no run without spin
+
+  // 5. `odem analyse` measures a finished run again with a changed [analysis]: only the packing
+  //    region changes (the default 20 mm reaches above this bed, about one grain deep: null;
+  //    0.5 mm: a fraction),
+  //    every other metric is as the run wrote it; a folder without a finished run is refused.
+  auto analyse = [&](const fs::path& run, const std::string& extra) {
+    const std::string c = std::string(ODEM_BINARY) + " analyse '" + (dir_ / "impact.toml").string() +
+                          "' --out '" + run.string() + "' --quiet " + extra + " > '" +
+                          (dir_ / "analyse.out").string() + "' 2>&1";
+    const int status = std::system(c.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  const nlohmann::json original = read_json(b / "summary.json");
+  EXPECT_TRUE(original["crater"]["packing"]["before"].is_null());
+  ASSERT_EQ(analyse(b, "--set analysis.bottom_height=0.0005"), 0) << read_file(dir_ / "analyse.out");
+  const nlohmann::json again = read_json(b / "summary.json");
+  EXPECT_EQ(again["crater"]["packing"]["height"], 0.0005);
+  ASSERT_TRUE(again["crater"]["packing"]["before"].is_number()) << again["crater"]["packing"];
+  EXPECT_GT(again["crater"]["packing"]["before"].get<double>(), 0.2);
+  EXPECT_LT(again["crater"]["packing"]["before"].get<double>(), 0.75);
+  nlohmann::json a_crater = again["crater"], o_crater = original["crater"];
+  a_crater.erase("packing");
+  o_crater.erase("packing");
+  EXPECT_EQ(a_crater, o_crater);
+  EXPECT_EQ(again["steps"], original["steps"]);
+  fs::create_directories(dir_ / "empty");
+  EXPECT_EQ(analyse(dir_ / "empty", ""), 2);
+  EXPECT_NE(read_file(dir_ / "analyse.out").find("no summary.json"), std::string::npos)
+      << read_file(dir_ / "analyse.out");
 }
 
 TEST_F(Campaign, BadCampaignFileIsExitStatus2) {

@@ -352,6 +352,12 @@ TEST(CraterAnalysis, PackingFractionOfASimpleCubicLattice) {
   // Half a layer of slab more: still exact for the slab (caps), so the fraction changes as the
   // lattice's own density profile does: the last half layer holds half of its spheres' volume.
   EXPECT_NEAR(packing_fraction(s, 0, 0, R - 2 * r, 0.0, 20.5 * mm), kPi / 6, 1e-3);
+  // A region reaching above the surface (25 mm) gives no packing fraction at all.
+  spec.bottom_height = 26 * mm;
+  const CraterMetrics above = analyse_crater(s, BondState{}, spec, &s);
+  EXPECT_TRUE(std::isnan(above.packing_after));
+  EXPECT_TRUE(std::isnan(above.packing_before));
+  EXPECT_TRUE(std::isnan(above.packing_change_percent));
 }
 
 TEST(CraterAnalysis, SphereVolumeInsideACylinder) {
