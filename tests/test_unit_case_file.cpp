@@ -633,5 +633,22 @@ TEST(TimeStepCheck, SummaryRecordsTheLimits) {
   EXPECT_LE(cpu, summary.at("wall_seconds").get<double>() * summary.at("threads").get<int>() + 1e-3);
   fs::remove_all(c.output.dir);
 }
+
+// The packing region of the crater analysis must lie inside the prepared bed: refused before the
+// bed is prepared (no bed is poured here: the demo's cut is at 7 mm).
+TEST(CaseFile, PackingRegionAboveTheCutIsRefusedBeforePreparation) {
+  const std::string demo = std::string(ODEM_SOURCE_DIR) + "/cases/crater/demo.toml";
+  std::string message;
+  try {
+    load_case_file(demo, {"analysis.bottom_height=0.007", "prepare.bed_file=\"no_such_bed.h5\""});
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("analysis.bottom_height = 0.007: must be below the bed's surface, "
+                         "prepare.cut_height = 0.007 m"),
+            std::string::npos)
+      << message;
+  EXPECT_FALSE(fs::exists(std::string(ODEM_SOURCE_DIR) + "/cases/crater/no_such_bed.h5"));
+}
 }  // namespace
 }  // namespace odem
