@@ -103,6 +103,8 @@ def read_csv(path):
         return None
     with open(path) as f:
         header = f.readline().strip().split(",")
+        if not f.read().strip():  # a header alone: no rows (e.g. no rim points)
+            return {h: np.zeros(0) for h in header}
     try:
         data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     except ValueError:
