@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -60,31 +61,50 @@ void verify_execution_device() {
 #endif
 }
 
-int run_command(int argc, char** argv) {
-  if (argc < 3) throw odem::InputError(std::string("'odem run' needs a case file\n") + kUsage);
-  std::string case_path = argv[2], out_dir, device;
+// The words after `odem <command> CASE.toml`: --out DIR, --set key=value (repeatable), --device X
+// where `device` is allowed, and the flags listed; anything else is an error naming it.
+struct CaseArguments {
+  std::string case_path, out_dir, device;
   std::vector<std::string> overrides;
-  bool strict = false;
-  odem::RunOptions options;
+  std::set<std::string> flags;
+};
+
+CaseArguments parse_case_arguments(int argc, char** argv, const std::set<std::string>& flags,
+                                   bool device) {
+  const std::string command = argv[1];
+  if (argc < 3) throw odem::InputError("'odem " + command + "' needs a case file\n" + kUsage);
+  CaseArguments a;
+  a.case_path = argv[2];
   for (int k = 3; k < argc; ++k) {
-    const std::string a = argv[k];
-    auto value = [&](const char* flag) {
-      if (k + 1 >= argc) throw odem::InputError(std::string(flag) + " needs a value");
+    const std::string w = argv[k];
+    auto value = [&]() {
+      if (k + 1 >= argc) throw odem::InputError(w + " needs a value");
       return std::string(argv[++k]);
     };
-    if (a == "--out") out_dir = value("--out");
-    else if (a == "--set") overrides.push_back(value("--set"));
-    else if (a == "--device") device = value("--device");
-    else if (a == "--strict") strict = true;
-    else if (a == "--quiet") options.quiet = true;
-    else if (a == "--resume") options.resume = true;
-    else throw odem::InputError("unknown option '" + a + "'\n" + kUsage);
+    if (w == "--out") a.out_dir = value();
+    else if (w == "--set") a.overrides.push_back(value());
+    else if (w == "--device" && device) a.device = value();
+    else if (flags.count(w)) a.flags.insert(w);
+    else throw odem::InputError("unknown option '" + w + "' for odem " + command + "\n" + kUsage);
   }
-  if (!device.empty()) select_device(device);
+  return a;
+}
+
+odem::SimulationConfig load_case(const CaseArguments& a) {
+  odem::SimulationConfig config = odem::load_case_file(a.case_path, a.overrides);
+  if (!a.out_dir.empty()) config.output.dir = a.out_dir;
+  return config;
+}
+
+int run_command(int argc, char** argv) {
+  const CaseArguments a = parse_case_arguments(argc, argv, {"--strict", "--quiet", "--resume"}, true);
+  if (!a.device.empty()) select_device(a.device);
   verify_execution_device();
-  odem::SimulationConfig config = odem::load_case_file(case_path, overrides);
-  if (!out_dir.empty()) config.output.dir = out_dir;
-  if (strict) config.strict = true;
+  odem::SimulationConfig config = load_case(a);
+  if (a.flags.count("--strict")) config.strict = true;
+  odem::RunOptions options;
+  options.quiet = a.flags.count("--quiet") > 0;
+  options.resume = a.flags.count("--resume") > 0;
   odem::run_case(config, options);
   return 0;
 }
@@ -92,24 +112,8 @@ int run_command(int argc, char** argv) {
 // `odem analyse`: the crater analysis (and figures) of a finished run folder again, with the
 // case's [analysis] as it is now (e.g. after changing analysis.bottom_height).
 int analyse_command(int argc, char** argv) {
-  if (argc < 3) throw odem::InputError(std::string("'odem analyse' needs a case file\n") + kUsage);
-  std::string case_path = argv[2], out_dir;
-  std::vector<std::string> overrides;
-  bool quiet = false;
-  for (int k = 3; k < argc; ++k) {
-    const std::string a = argv[k];
-    auto value = [&](const char* flag) {
-      if (k + 1 >= argc) throw odem::InputError(std::string(flag) + " needs a value");
-      return std::string(argv[++k]);
-    };
-    if (a == "--out") out_dir = value("--out");
-    else if (a == "--set") overrides.push_back(value("--set"));
-    else if (a == "--quiet") quiet = true;
-    else throw odem::InputError("unknown option '" + a + "'\n" + kUsage);
-  }
-  odem::SimulationConfig config = odem::load_case_file(case_path, overrides);
-  if (!out_dir.empty()) config.output.dir = out_dir;
-  odem::analyse_run(config, quiet);
+  const CaseArguments a = parse_case_arguments(argc, argv, {"--quiet"}, false);
+  odem::analyse_run(load_case(a), a.flags.count("--quiet") > 0);
   return 0;
 }
 
