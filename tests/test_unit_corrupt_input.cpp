@@ -197,4 +197,25 @@ TEST_F(CorruptInput, RandomBytesAsCaseFile) {
   expect_input_error(odem_run("case.toml"), {path("case.toml") + ":", "TOML syntax error"});
 }
 
+
+// Bad command lines: exit status 2 and a message naming what is wrong, for both commands.
+TEST(CommandLine, BadArgumentsAreExitStatus2WithAMessage) {
+  const std::string log = (fs::temp_directory_path() / ("odem_cli_" + std::to_string(getpid()))).string();
+  const std::string case_file = std::string(ODEM_SOURCE_DIR) + "/cases/examples/two_spheres.toml";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"run"}, "'odem run' needs a case file"},
+      {{"analyse"}, "'odem analyse' needs a case file"},
+      {{"run", case_file, "--bogus"}, "unknown option '--bogus' for odem run"},
+      {{"analyse", case_file, "--device", "0"}, "unknown option '--device' for odem analyse"},
+      {{"analyse", case_file, "--resume"}, "unknown option '--resume' for odem analyse"},
+      {{"run", case_file, "--out"}, "--out needs a value"},
+      {{"analyse", case_file, "--quiet"}, "odem analyse needs [analysis] crater = true"},
+      {{"frobnicate"}, "unknown command 'frobnicate'"},
+  };
+  for (const auto& [args, expected] : cases) {
+    const odem::test::OdemResult r = odem::test::run_odem(args, log);
+    EXPECT_EQ(r.code, 2) << args[0] << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+  }
+}
 }  // namespace
