@@ -41,7 +41,9 @@ if(ODEM_OFFLOAD STREQUAL "none")
   if(ODEM_NATIVE)
     list(APPEND ODEM_OFFLOAD_FLAGS -march=native)
   endif()
-  list(APPEND ODEM_OFFLOAD_FLAGS -ffp-contract=off)
+  # -fno-math-errno: std::sqrt need not set errno, so loops with square roots vectorise (the
+  # pair kernel's batch loop, kernels/pair_forces.h); the results are unchanged.
+  list(APPEND ODEM_OFFLOAD_FLAGS -ffp-contract=off -fno-math-errno)
 elseif(ODEM_OFFLOAD STREQUAL "host-device")
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "ODEM_OFFLOAD=host-device needs clang (clang++-16), not ${CMAKE_CXX_COMPILER_ID}")

@@ -27,6 +27,7 @@ struct NeighborView {
   int32_t* partner;    // storage index of the partner j of each slot
   int32_t* rev_start;  // n + 1: shares of partner j are at rev_start[j] .. rev_start[j+1]
   int32_t* rev_pos;    // where the share of each slot goes (ascending slot order per partner)
+  int32_t* owner;      // the owner i of each slot (start[i] <= s < start[i+1])
 };
 
 // History of a pair contact, one entry per slot. All zero while the pair does not touch.
@@ -132,11 +133,11 @@ class NeighborList {
   }
 
   NeighborView view() {
-    return {start_.data(), partner_.data(), rev_start_.data(), rev_pos_.data()};
+    return {start_.data(), partner_.data(), rev_start_.data(), rev_pos_.data(), owner_.data()};
   }
   PairHistory& history() { return history_; }
   // The list and its history (checkpoints); adopt_sizes() after they were replaced rebuilds the
-  // reverse list, which follows from them.
+  // reverse list and the slot owners, which follow from them.
   template <class F>
   void for_each_array(F&& f) {
     f("neighbors.start", start_);
@@ -150,7 +151,7 @@ class NeighborList {
   long pairs() const { return pairs_; }
   std::size_t bytes() const {
     return start_.bytes() + partner_.bytes() + rev_start_.bytes() + rev_pos_.bytes() +
-           history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes();
+           owner_.bytes() + history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes();
   }
 
  private:
@@ -179,7 +180,14 @@ class NeighborList {
     }
   }
 
+  // The reverse list and the owner of each slot, from start_ and partner_.
   void build_reverse(int n) {
+    owner_.resize(pairs_);
+    int32_t* owner = owner_.data();
+    const int32_t* start_of = start_.data();
+    ODEM_FOR(start_of, owner)
+    for (int i = 0; i < n; ++i)
+      for (int s = start_of[i]; s < start_of[i + 1]; ++s) owner[s] = i;
     rev_count_.resize(n);
     rev_start_.resize(n + 1);
     rev_pos_.resize(pairs_);
@@ -229,7 +237,7 @@ class NeighborList {
       for (int k = rs[j]; k < rs[j + 1]; ++k) pos[slot[k]] = k;
   }
 
-  DeviceArray<int32_t> start_, partner_, rev_start_, rev_pos_, rev_count_;
+  DeviceArray<int32_t> start_, partner_, rev_start_, rev_pos_, owner_, rev_count_;
   DeviceArray<int32_t> count_, new_start_, new_partner_;
   PairHistory history_;
   ExclusiveScan scan_;

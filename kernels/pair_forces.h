@@ -12,6 +12,13 @@
 // kernels/force_assembly.h; a slot not in contact holds a zero share there. Templated on the rolling model so a
 // scene pays only for the model it uses, and on HasBonds: pairs joined by an intact bond get no
 // contact force (the bond carries them, kernels/bonds.h); once it breaks they collide normally.
+//
+// Two loop structures over the same contact law (pair_contact_force), chosen per target:
+//   device builds  one thread per owner, its slots in turn (GPU threads hide the latency);
+//   CPU build      per block of owners, the touching slots are first gathered into a small batch,
+//                  then the batch is computed in one `simd` loop (AVX lanes instead of a chain of
+//                  dependent square roots and divisions per contact, no branch on "in contact").
+// Both sum each owner's forces in slot order: the results agree bitwise.
 #pragma once
 #include <cstdint>
 
@@ -31,76 +38,200 @@ struct PartnerShareView {
   uint8_t* touching;
 };
 
+ODEM_DEVICE_BEGIN
+
+// Whether a pair overlaps (centre distance^2 rsq below (r_i + r_j)^2) ...
+inline bool pair_overlaps(double rsq, double radsum) { return rsq < radsum * radsum; }
+
+// ... and whether an intact bond holds slot s instead (no contact force then).
+template <bool HasBonds>
+inline bool held_by_bond(int s, const int32_t* bond_of_slot, const uint8_t* bond_broken) {
+  if constexpr (HasBonds) return bond_of_slot[s] >= 0 && !bond_broken[bond_of_slot[s]];
+  (void)s, (void)bond_of_slot, (void)bond_broken;
+  return false;
+}
+
+// Slot s stops touching: its history is forgotten and its partner share zeroed.
+inline void end_pair_contact(int s, const NeighborView& nl, const PairHistoryView& h,
+                             const PartnerShareView& share) {
+  h.shear_x[s] = h.shear_y[s] = h.shear_z[s] = 0.0;
+  h.roll_x[s] = h.roll_y[s] = h.roll_z[s] = 0.0;
+  const int q = nl.rev_pos[s];
+  share.fx[q] = share.fy[q] = share.fz[q] = 0.0;
+  share.tx[q] = share.ty[q] = share.tz[q] = 0.0;
+}
+
+struct PairContactResult {
+  Vec3 f;    // force on i (j gets -f)
+  Vec3 t_i;  // torque on i
+  Vec3 t_j;  // torque on j
+};
+
+// The contact law of slot s (owner i, partner j, d = x_i - x_j, rsq = |d|^2 < (r_i + r_j)^2):
+// advances the slot's springs and returns the force and torques. Always inlined: the CPU batch
+// loop vectorises only with the body in place.
+template <RollingModel Rolling>
+ODEM_ALWAYS_INLINE PairContactResult pair_contact_force(const ParticleView p, int i, int j,
+                                                        int s, Vec3 d, double rsq,
+                                                        const PairHistoryView h,
+                                                        const PairParams* params,
+                                                        int n_materials, double dt) {
+  const double ri = p.radius[i], rj = p.radius[j];
+  const double radsum = ri + rj;
+  const double dist = std::sqrt(rsq);
+  const Vec3 nrm = (1.0 / dist) * d;
+  const double overlap = radsum - dist;
+  const double r_eff = ri * rj / radsum;
+  const double inv_sum = p.inv_mass[i] + p.inv_mass[j];
+  const double m_eff = inv_sum > 0.0 ? 1.0 / inv_sum : 0.0;  // two fixed grains: no damping
+  const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
+  const Vec3 wi = load3(p.wx, p.wy, p.wz, i), wj = load3(p.wx, p.wy, p.wz, j);
+  const Vec3 v_rel = load3(p.vx, p.vy, p.vz, i) - load3(p.vx, p.vy, p.vz, j) -
+                     cross(ci * wi + cj * wj, nrm);
+  const PairParams& pp = params[p.material[i] * n_materials + p.material[j]];
+
+  Vec3 shear{h.shear_x[s], h.shear_y[s], h.shear_z[s]};
+  const HertzMindlinResult c =
+      hertz_mindlin_force(nrm, overlap, v_rel, r_eff, m_eff, pp, dt, shear);
+  h.shear_x[s] = shear.x; h.shear_y[s] = shear.y; h.shear_z[s] = shear.z;
+
+  Vec3 roll{h.roll_x[s], h.roll_y[s], h.roll_z[s]};
+  const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi - wj, r_eff, c.fn, c.k_t,
+                                                      pp.rolling_friction, dt, roll);
+  if constexpr (Rolling == RollingModel::epsd2) {
+    h.roll_x[s] = roll.x; h.roll_y[s] = roll.y; h.roll_z[s] = roll.z;
+  }
+
+  const Vec3 n_x_ft = cross(nrm, c.ft);
+  return {c.fn * nrm + c.ft, m_r - ci * n_x_ft, -cj * n_x_ft - m_r};
+}
+
+inline void store_partner_share(const PartnerShareView& share, int q, Vec3 f, Vec3 t_j) {
+  share.fx[q] = -f.x; share.fy[q] = -f.y; share.fz[q] = -f.z;
+  share.tx[q] = t_j.x; share.ty[q] = t_j.y; share.tz[q] = t_j.z;
+}
+
+ODEM_DEVICE_END
+
+#if !defined(ODEM_OFFLOAD_DEVICE)
+constexpr int kPairBlock = 256;  // owners per block (one thread's unit of work)
+constexpr int kPairBatch = 512;  // slots per window, touching slots per simd pass
+
+// CPU: touching slot s of a batch; its owner's force and torque go to out[0..5][c]. A function of
+// its own so that the simd loop calling it holds no local structs (GCC vectorises only then).
+template <RollingModel Rolling>
+ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView nl,
+                                      const PairHistoryView h, const PartnerShareView share,
+                                      const PairParams* params, int n_materials, double dt, int s,
+                                      int c, double (*out)[kPairBatch]) {
+  const int i = nl.owner[s], j = nl.partner[s];
+  const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
+  const PairContactResult pc =
+      pair_contact_force<Rolling>(p, i, j, s, d, dot(d, d), h, params, n_materials, dt);
+  store_partner_share(share, nl.rev_pos[s], pc.f, pc.t_j);
+  out[0][c] = pc.f.x; out[1][c] = pc.f.y; out[2][c] = pc.f.z;
+  out[3][c] = pc.t_i.x; out[4][c] = pc.t_i.y; out[5][c] = pc.t_i.z;
+}
+
+// CPU: the owners i0 .. i1 (one block), their slots in windows of kPairBatch: (1) the overlap
+// test of every slot of the window in a simd loop, (2) the touching slots gathered in order
+// (contacts that just ended cleared), (3) their forces in a simd loop, (4) the owners' shares
+// added in slot order. The step is bound by memory latency: (2) prefetches the window's history
+// and the touching slots' partner shares (measured: pair kernel ~1.4x faster on the 50k bed).
+// Views by value: locals that the byte stores to `touching` cannot alias.
+template <RollingModel Rolling, bool HasBonds>
+void pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
+                          const PartnerShareView share, const PairParams* params, int n_materials,
+                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
+                          int i0, int i1) {
+  double acc[6][kPairBlock] = {};
+  double out[6][kPairBatch];
+  int32_t batch[kPairBatch];
+  uint8_t overlaps[kPairBatch];
+  for (int w0 = nl.start[i0]; w0 < nl.start[i1]; w0 += kPairBatch) {
+    const int m = nl.start[i1] - w0 < kPairBatch ? nl.start[i1] - w0 : kPairBatch;
+#pragma omp simd
+    for (int k = 0; k < m; ++k) {
+      const int i = nl.owner[w0 + k], j = nl.partner[w0 + k];
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[i] + p.radius[j]);
+    }
+    int count = 0;
+    for (int k = 0; k < m; k += 8) {
+      const int s = w0 + k;
+      __builtin_prefetch(h.shear_x + s, 1); __builtin_prefetch(h.shear_y + s, 1);
+      __builtin_prefetch(h.shear_z + s, 1); __builtin_prefetch(h.roll_x + s, 1);
+      __builtin_prefetch(h.roll_y + s, 1); __builtin_prefetch(h.roll_z + s, 1);
+    }
+    for (int k = 0; k < m; ++k) {
+      const int s = w0 + k;
+      const uint8_t touch = overlaps[k] & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
+      if (share.touching[s] > touch) end_pair_contact(s, nl, h, share);  // contact just ended
+      share.touching[s] = touch;
+      if (touch) {
+        const int q = nl.rev_pos[s];
+        __builtin_prefetch(share.fx + q, 1); __builtin_prefetch(share.fy + q, 1);
+        __builtin_prefetch(share.fz + q, 1); __builtin_prefetch(share.tx + q, 1);
+        __builtin_prefetch(share.ty + q, 1); __builtin_prefetch(share.tz + q, 1);
+      }
+      batch[count] = s;  // kept only if touching
+      count += touch;
+    }
+#pragma omp simd
+    for (int c = 0; c < count; ++c)
+      batch_contact<Rolling>(p, nl, h, share, params, n_materials, dt, batch[c], c, out);
+    for (int c = 0; c < count; ++c)
+      for (int k = 0; k < 6; ++k) acc[k][nl.owner[batch[c]] - i0] += out[k][c];
+  }
+  for (int i = i0; i < i1; ++i) {
+    store3(p.fx, p.fy, p.fz, i, Vec3{acc[0][i - i0], acc[1][i - i0], acc[2][i - i0]});
+    store3(p.tx, p.ty, p.tz, i, Vec3{acc[3][i - i0], acc[4][i - i0], acc[5][i - i0]});
+  }
+}
+#endif
+
 template <RollingModel Rolling, bool HasBonds>
 void compute_pair_forces(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt) {
   const int n = p.n;
+#if defined(ODEM_OFFLOAD_DEVICE)
   ODEM_FOR(p, nl, h, share, params, bond_of_slot, bond_broken)
   for (int i = 0; i < n; ++i) {
     const Vec3 xi = load3(p.x, p.y, p.z, i);
-    const Vec3 vi = load3(p.vx, p.vy, p.vz, i);
-    const Vec3 wi = load3(p.wx, p.wy, p.wz, i);
     const double ri = p.radius[i];
-    const double inv_mi = p.inv_mass[i];
-    const int row = p.material[i] * n_materials;
     Vec3 f_i{0.0, 0.0, 0.0}, t_i{0.0, 0.0, 0.0};
     for (int s = nl.start[i]; s < nl.start[i + 1]; ++s) {
       const int j = nl.partner[s];
       const Vec3 d = xi - load3(p.x, p.y, p.z, j);
-      const double rj = p.radius[j];
-      const double radsum = ri + rj;
       const double rsq = dot(d, d);
-      bool bonded = false;
-      if constexpr (HasBonds) bonded = bond_of_slot[s] >= 0 && !bond_broken[bond_of_slot[s]];
-      if (rsq >= radsum * radsum || bonded) {
-        if (share.touching[s]) {  // contact just ended: forget its history, zero its share
+      if (!pair_overlaps(rsq, ri + p.radius[j]) ||
+          held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
+        if (share.touching[s]) {  // contact just ended
           share.touching[s] = 0;
-          h.shear_x[s] = h.shear_y[s] = h.shear_z[s] = 0.0;
-          h.roll_x[s] = h.roll_y[s] = h.roll_z[s] = 0.0;
-          const int q = nl.rev_pos[s];
-          share.fx[q] = share.fy[q] = share.fz[q] = 0.0;
-          share.tx[q] = share.ty[q] = share.tz[q] = 0.0;
+          end_pair_contact(s, nl, h, share);
         }
         continue;
       }
-      const double dist = std::sqrt(rsq);
-      const Vec3 nrm = (1.0 / dist) * d;
-      const double overlap = radsum - dist;
-      const double r_eff = ri * rj / radsum;
-      const double inv_sum = inv_mi + p.inv_mass[j];
-      const double m_eff = inv_sum > 0.0 ? 1.0 / inv_sum : 0.0;  // two fixed grains: no damping
-      const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
-      const Vec3 wj = load3(p.wx, p.wy, p.wz, j);
-      const Vec3 v_rel =
-          vi - load3(p.vx, p.vy, p.vz, j) - cross(ci * wi + cj * wj, nrm);
-      const PairParams& pp = params[row + p.material[j]];
-
-      Vec3 shear{h.shear_x[s], h.shear_y[s], h.shear_z[s]};
-      const HertzMindlinResult c =
-          hertz_mindlin_force(nrm, overlap, v_rel, r_eff, m_eff, pp, dt, shear);
-      h.shear_x[s] = shear.x; h.shear_y[s] = shear.y; h.shear_z[s] = shear.z;
-
-      Vec3 roll{h.roll_x[s], h.roll_y[s], h.roll_z[s]};
-      const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi - wj, r_eff, c.fn, c.k_t,
-                                                          pp.rolling_friction, dt, roll);
-      if constexpr (Rolling == RollingModel::epsd2) {
-        h.roll_x[s] = roll.x; h.roll_y[s] = roll.y; h.roll_z[s] = roll.z;
-      }
-
-      const Vec3 f = c.fn * nrm + c.ft;
-      const Vec3 n_x_ft = cross(nrm, c.ft);
-      f_i += f;
-      t_i += m_r - ci * n_x_ft;
-      const Vec3 t_j = -cj * n_x_ft - m_r;
-      const int q = nl.rev_pos[s];
-      share.fx[q] = -f.x; share.fy[q] = -f.y; share.fz[q] = -f.z;
-      share.tx[q] = t_j.x; share.ty[q] = t_j.y; share.tz[q] = t_j.z;
+      const PairContactResult pc =
+          pair_contact_force<Rolling>(p, i, j, s, d, rsq, h, params, n_materials, dt);
+      store_partner_share(share, nl.rev_pos[s], pc.f, pc.t_j);
       share.touching[s] = 1;
+      f_i += pc.f;
+      t_i += pc.t_i;
     }
     store3(p.fx, p.fy, p.fz, i, f_i);
     store3(p.tx, p.ty, p.tz, i, t_i);
   }
+#else
+  const int n_blocks = (n + kPairBlock - 1) / kPairBlock;
+#pragma omp parallel for schedule(static)
+  for (int b = 0; b < n_blocks; ++b) {
+    const int i0 = b * kPairBlock, i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
+    pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials, bond_of_slot,
+                                            bond_broken, dt, i0, i1);
+  }
+#endif
 }
 
 }  // namespace odem

@@ -36,6 +36,9 @@
 #define ODEM_ATOMIC_CAPTURE ODEM_PRAGMA(omp atomic capture)
 #define ODEM_ATOMIC_UPDATE ODEM_PRAGMA(omp atomic update)
 
+// A function whose body must be in place for its caller's loop to vectorise.
+#define ODEM_ALWAYS_INLINE inline __attribute__((always_inline))
+
 // Functions called inside kernels.
 #define ODEM_DEVICE_BEGIN ODEM_PRAGMA(omp declare target)
 #define ODEM_DEVICE_END ODEM_PRAGMA(omp end declare target)

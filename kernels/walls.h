@@ -37,5 +37,14 @@ inline bool wall_distance(const Wall& w, Vec3 x, double& distance, Vec3& normal)
   return true;
 }
 
+// A quick test before wall_distance: true when the wall certainly does not touch a sphere of
+// radius r at x (a cylinder: rho^2 well below (R - r)^2, no square root; the margin leaves the
+// borderline cases to the exact test, so the result is the same as wall_distance's).
+inline bool wall_out_of_reach(const Wall& w, Vec3 x, double r) {
+  if (w.type != kWallCylinder) return false;
+  const double dx = x.x - w.cx, dy = x.y - w.cy, inner = w.radius - r;
+  return inner > 0.0 && dx * dx + dy * dy < (1.0 - 1e-12) * inner * inner;
+}
+
 }  // namespace odem
 ODEM_DEVICE_END
