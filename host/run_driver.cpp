@@ -127,6 +127,17 @@ void draw_figures(const std::string& dir, bool quiet) {
                       "(bash tests/setup.sh installs them); every other output is written");
 }
 
+// The end of a run's outputs: the crater analysis of the final snapshot (when asked), the
+// summary, the figures (when asked).
+void finish_outputs(const SimulationConfig& c, const ParticleState& before,
+                    const std::string& final_snapshot, nlohmann::json& summary, bool quiet) {
+  if (c.analysis.crater)
+    analyse(c, before, read_snapshot(final_snapshot), read_snapshot_bonds(final_snapshot), summary,
+            quiet);
+  write_summary(c.output.dir + "/summary.json", summary);
+  if (c.analysis.figures) draw_figures(c.output.dir, quiet);
+}
+
 // A guard stopped the run: the state at that step as failure_checkpoint.h5 (the format of
 // checkpoint.h5, which stays the last good one) and what tripped as failure.json, both written
 // atomically. A failure to write them is reported, and the guard's exit code stays.
@@ -220,10 +231,7 @@ nlohmann::json analyse_run(const SimulationConfig& config, bool quiet) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(summary_path + ": not valid JSON (" + e.what() + ")");
   }
-  analyse(config, read_snapshot(dir + "/" + first), read_snapshot(dir + "/" + last),
-          read_snapshot_bonds(dir + "/" + last), summary, quiet);
-  write_summary(summary_path, summary);
-  if (config.analysis.figures) draw_figures(dir, quiet);
+  finish_outputs(config, read_snapshot(dir + "/" + first), dir + "/" + last, summary, quiet);
   return summary;
 }
 
@@ -416,11 +424,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   summary["time_step"] = time_step_json(config);
   summary["stopped_at_rest"] = sim.step() < total;
   summary["impact"] = impact_json(config);
-  if (config.analysis.crater)
-    analyse(config, before, read_snapshot(dir + "/" + final_snapshot),
-            read_snapshot_bonds(dir + "/" + final_snapshot), summary, options.quiet);
-  write_summary(dir + "/summary.json", summary);
-  if (config.analysis.figures) draw_figures(dir, options.quiet);
+  finish_outputs(config, before, dir + "/" + final_snapshot, summary, options.quiet);
   if (!options.quiet)
     std::fprintf(stderr, "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s\n",
                  sim.step(), config.particles.size(), stepping_seconds,

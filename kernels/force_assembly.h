@@ -72,7 +72,7 @@ ODEM_ALWAYS_INLINE void assemble_particle(const ParticleView p, const NeighborVi
       const int hk = w * n + i;
       double dist;
       Vec3 nrm;
-      if (wall_out_of_reach(walls[w], xi, ri) || !wall_distance(walls[w], xi, dist, nrm) ||
+      if (!wall_may_touch(walls[w], xi, ri) || !wall_distance(walls[w], xi, dist, nrm) ||
           dist >= ri) {
         if (wh.touching[hk]) {
           wh.touching[hk] = 0;

@@ -36,8 +36,14 @@
 #define ODEM_ATOMIC_CAPTURE ODEM_PRAGMA(omp atomic capture)
 #define ODEM_ATOMIC_UPDATE ODEM_PRAGMA(omp atomic update)
 
-// A function whose body must be in place for its caller's loop to vectorise.
-#define ODEM_ALWAYS_INLINE inline __attribute__((always_inline))
+// A function whose body must be in place for its caller's loop to vectorise (the CPU build's
+// simd loops). Plain inline in the offload builds: GCC 12's nvptx offload compiler crashes
+// (ompdevlow) on an always_inline function with loops called in a target region.
+#if defined(ODEM_OFFLOAD_DEVICE)
+#  define ODEM_ALWAYS_INLINE inline
+#else
+#  define ODEM_ALWAYS_INLINE inline __attribute__((always_inline))
+#endif
 
 // Functions called inside kernels.
 #define ODEM_DEVICE_BEGIN ODEM_PRAGMA(omp declare target)

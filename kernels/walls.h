@@ -37,13 +37,15 @@ inline bool wall_distance(const Wall& w, Vec3 x, double& distance, Vec3& normal)
   return true;
 }
 
-// A quick test before wall_distance: true when the wall certainly does not touch a sphere of
-// radius r at x (a cylinder: rho^2 well below (R - r)^2, no square root; the margin leaves the
-// borderline cases to the exact test, so the result is the same as wall_distance's).
-inline bool wall_out_of_reach(const Wall& w, Vec3 x, double r) {
-  if (w.type != kWallCylinder) return false;
+// A quick test before wall_distance: false when the wall certainly does not touch a sphere of
+// radius r at x. For a plane it is wall_distance's own test; for a cylinder it needs no square
+// root or division (rho^2 well below (R - r)^2: the margin leaves the borderline cases to the
+// exact test), so skipping the walls it rules out changes no result.
+inline bool wall_may_touch(const Wall& w, Vec3 x, double r) {
+  if (w.type == kWallPlane) return dot(x - w.point, w.normal) < r;
+  if (x.z < w.z_min || x.z > w.z_max) return false;
   const double dx = x.x - w.cx, dy = x.y - w.cy, inner = w.radius - r;
-  return inner > 0.0 && dx * dx + dy * dy < (1.0 - 1e-12) * inner * inner;
+  return !(inner > 0.0 && dx * dx + dy * dy < (1.0 - 1e-12) * inner * inner);
 }
 
 }  // namespace odem

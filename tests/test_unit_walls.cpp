@@ -1,0 +1,92 @@
+// The quick wall test of the assembly (kernels/walls.h, wall_may_touch) against the exact one
+// (wall_distance and overlap): the assembly skips a wall that wall_may_touch rules out, so it
+// must never rule out a touching sphere, also within a few ulps of touching; and it must rule
+// out the grains well inside a cylinder (else it saves nothing). Reference: the exact test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "kernels/walls.h"
+
+namespace odem {
+namespace {
+
+bool touches_exactly(const Wall& w, Vec3 x, double r) {
+  double dist;
+  Vec3 n;
+  return wall_distance(w, x, dist, n) && dist < r;
+}
+
+Wall cylinder(double z_min, double z_max) {
+  Wall w{};
+  w.type = kWallCylinder;
+  w.cx = 0.001;
+  w.cy = -0.002;
+  w.radius = 0.02;
+  w.z_min = z_min;
+  w.z_max = z_max;
+  return w;
+}
+
+Wall plane() {
+  Wall w{};
+  w.type = kWallPlane;
+  w.point = {0.0, 0.0, 0.003};
+  const double s = 1.0 / std::sqrt(1.0 + 0.04 + 0.09);
+  w.normal = {0.2 * s, -0.3 * s, s};
+  return w;
+}
+
+// Spheres whose surface is within a few ulps of the wall (both sides), and others anywhere.
+TEST(WallReach, NeverRulesOutATouchingSphere) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const Wall walls[] = {cylinder(-inf, inf), cylinder(0.0, 0.01), plane()};
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  long touching = 0, ruled_out = 0, tested = 0;
+  for (const Wall& w : walls) {
+    for (int k = 0; k < 200000; ++k) {
+      const double r = 1e-4 + 2e-3 * unit(rng);
+      const double phi = 2.0 * M_PI * unit(rng);
+      const double z = -0.002 + 0.014 * unit(rng);
+      // gap: from -2r to +2r, half the samples within 8 ulps of zero
+      double gap = (unit(rng) - 0.5) * 4.0 * r;
+      if (k % 2 == 0) gap = std::ldexp(unit(rng) - 0.5, -48) * r;
+      Vec3 x;
+      if (w.type == kWallCylinder) {
+        const double rho = w.radius - r - gap;
+        x = {w.cx + rho * std::cos(phi), w.cy + rho * std::sin(phi), z};
+      } else {
+        const Vec3 t{std::cos(phi), std::sin(phi), 0.0};
+        x = w.point + (r + gap) * w.normal + 0.01 * (t - dot(t, w.normal) * w.normal);
+      }
+      const bool exact = touches_exactly(w, x, r);
+      const bool may = wall_may_touch(w, x, r);
+      ++tested;
+      touching += exact;
+      ruled_out += !may;
+      ASSERT_TRUE(!exact || may) << "a touching sphere was ruled out: r " << r << " gap " << gap;
+      if (w.type == kWallPlane) {
+        ASSERT_EQ(exact, may) << "the plane test is the exact one";
+      }
+    }
+  }
+  EXPECT_GT(touching, tested / 4);   // the samples do test the borderline
+  EXPECT_GT(ruled_out, tested / 4);
+}
+
+TEST(WallReach, RulesOutGrainsInsideACylinderAndOutsideItsHeight) {
+  const Wall w = cylinder(0.0, 0.01);
+  const double r = 0.001;
+  EXPECT_FALSE(wall_may_touch(w, {w.cx, w.cy, 0.005}, r));              // on the axis
+  EXPECT_FALSE(wall_may_touch(w, {w.cx + 0.019 - 1e-9, w.cy, 0.005}, r));  // 1 nm clear
+  EXPECT_TRUE(wall_may_touch(w, {w.cx + 0.0195, w.cy, 0.005}, r));       // overlapping
+  EXPECT_FALSE(wall_may_touch(w, {w.cx + 0.0195, w.cy, 0.0101}, r));     // above z_max
+  // A grain wider than the cylinder's radius is never ruled out by the radial test.
+  EXPECT_TRUE(wall_may_touch(w, {w.cx, w.cy, 0.005}, 0.03));
+}
+
+}  // namespace
+}  // namespace odem
