@@ -24,6 +24,7 @@
 #include "../kernels/pair_forces.h"
 #include "../kernels/reductions.h"
 #include "../kernels/tracked_particles.h"
+#include "../kernels/wall_forces.h"
 #include "errors.h"
 #include "materials.h"
 #include "simulation.h"
@@ -80,66 +81,6 @@ class PartnerShares {
   DeviceArray<uint8_t> touching_;
 };
 
-// Contact history of every (wall, particle) pair, index w * n + i; permuted with the particles.
-class WallHistory {
- public:
-  void resize(int n_walls, int n) {
-    n_walls_ = n_walls;
-    n_ = n;
-    for (auto& a : f_) a.resize(static_cast<std::size_t>(n_walls) * n);
-    touching_.resize(static_cast<std::size_t>(n_walls) * n);
-    double* fields[6];
-    for (int k = 0; k < 6; ++k) fields[k] = f_[k].data();
-    double *f0 = fields[0], *f1 = fields[1], *f2 = fields[2], *f3 = fields[3], *f4 = fields[4],
-           *f5 = fields[5];
-    uint8_t* t = touching_.data();
-    const long total = static_cast<long>(n_walls) * n;
-    ODEM_FOR(f0, f1, f2, f3, f4, f5, t)
-    for (long k = 0; k < total; ++k) {
-      f0[k] = f1[k] = f2[k] = f3[k] = f4[k] = f5[k] = 0.0;
-      t[k] = 0;
-    }
-  }
-  WallHistoryView view() {
-    return {f_[0].data(), f_[1].data(), f_[2].data(), f_[3].data(),
-            f_[4].data(), f_[5].data(), touching_.data()};
-  }
-  // Follows the particles' permutation; those past `kept` were removed.
-  void permute(const int32_t* order, int kept) {
-    for (auto& a : f_) permute_segments(a, scratch_d_, order, kept);
-    permute_segments(touching_, scratch_t_, order, kept);
-    n_ = kept;
-  }
-  // After the arrays were replaced (checkpoint): n particles per wall.
-  void adopt_particle_count(int n) { n_ = n; }
-  const uint8_t* touching() const { return touching_.data(); }
-  template <class F>
-  void for_each_array(F&& f) {
-    for (int k = 0; k < 6; ++k) f("walls.history." + std::to_string(k), f_[k]);
-    f("walls.touching", touching_);
-  }
-  std::size_t bytes() const {
-    std::size_t b = touching_.bytes() + scratch_d_.bytes() + scratch_t_.bytes();
-    for (auto& a : f_) b += a.bytes();
-    return b;
-  }
-
- private:
-  template <class T>
-  void permute_segments(DeviceArray<T>& a, DeviceArray<T>& scratch, const int32_t* order,
-                        int kept) {
-    scratch.resize(static_cast<std::size_t>(n_walls_) * kept);
-    for (int w = 0; w < n_walls_; ++w)
-      gather_by_order(scratch.data() + static_cast<std::size_t>(w) * kept,
-                      a.data() + static_cast<std::size_t>(w) * n_, order, kept);
-    a.swap(scratch);
-  }
-  int n_walls_ = 0, n_ = 0;
-  DeviceArray<double> f_[6];
-  DeviceArray<uint8_t> touching_;
-  DeviceArray<double> scratch_d_;
-  DeviceArray<uint8_t> scratch_t_;
-};
 
 inline double largest_radius(const ParticleSpec& p) {
   double r = 0.0;
@@ -170,6 +111,9 @@ std::vector<T> values_of(const std::vector<uint8_t>& blob, const std::string& na
   return values;
 }
 
+// The wall history in checkpoints before the wall list: one array per field, index w * n + i.
+inline const std::string kDenseWallHistory = "walls.history.";
+
 }  // namespace engine_detail
 
 struct Engine {
@@ -183,7 +127,7 @@ struct Engine {
   ParticleArrays particles;
   DeviceArray<PairParams> params;
   DeviceArray<Wall> walls;
-  engine_detail::WallHistory wall_history;
+  WallList wall_list;
   CellGrid grid{};
   CellSort sorter;
   Permuter permuter;
@@ -216,7 +160,6 @@ struct Engine {
     for (const auto& spec : cfg.walls) w.push_back(spec.wall);
     walls.resize(w.size());
     walls.upload(w.data(), w.size());
-    wall_history.resize(static_cast<int>(w.size()), n);
     index_of_gid.resize(n);
     setup_bonds();
     rebuild(/*carry_history=*/false);
@@ -400,7 +343,7 @@ struct Engine {
   double total_energy() {
     const MechanicalEnergy e = particle_and_contact_energy(
         particles.view(), neighbors.view(), neighbors.history().view(), shares.touching(),
-        walls.data(), static_cast<int>(walls.size()), wall_history.view(), params.data(),
+        walls.data(), wall_list.view(), params.data(),
         n_materials, cfg.gravity, lowest_corner_potential());
     const double bond_energy = has_bonds() ? bond_elastic_energy(particles.view(), bonds.view()) : 0.0;
     return e.kinetic + e.rotational + e.gravitational + e.elastic + bond_energy;
@@ -447,7 +390,7 @@ struct Engine {
   }
 
   // Rebuild, part 1: the particle guards, the counting sort by cell and the reorder of every
-  // per-particle array (wall history included); particles outside the domain are dropped
+  // per-particle array; particles outside the domain are dropped
   // (outside_domain = "delete"). Returns how many were dropped.
   long sort_and_reorder() {
     const long outside = check_particles();
@@ -457,16 +400,17 @@ struct Engine {
     permuter.apply(particles, order);
     const int kept = particles.size() - static_cast<int>(outside);
     if (outside > 0) drop_removed(kept);
-    wall_history.permute(order, kept);
     return outside;
   }
 
-  // Rebuild, part 2: the Verlet list with the contact history carried over (from the storage
-  // order before the sort), the partner-share slots, the index by global id and the bond of each
+  // Rebuild, part 2: the Verlet lists of particles and walls with the contact history carried
+  // over (from the storage order before the sort), the partner-share slots, the index by global id and the bond of each
   // slot; the reference positions of the skin check.
   void build_lists(bool carry_history, long removed_now = 0) {
     const long pairs = neighbors.build(grid, sorter.cell_start(), particles.view(), skin,
                                        sorter.order(), carry_history, shares.forces());
+    wall_list.build(particles.view(), walls.data(), static_cast<int>(walls.size()), skin,
+                    sorter.order(), carry_history);
     shares.resize(pairs);
     index_particles_by_gid(particles.view(), index_of_gid.data());
     if (has_bonds()) {
@@ -506,43 +450,57 @@ struct Engine {
 
   long bond_forces(double dt) { return compute_bond_forces(particles.view(), bonds.view(), bond_params, dt, step); }
 
-  template <RollingModel R, bool HasWalls, bool HasBonds>
-  void assemble(double dt, double dt_kick) {
-    assemble_forces_and_kick<R, HasWalls, HasBonds>(
+  // dt_drift > 0: the next step's first half-kick and drift too; returns their largest squared
+  // displacement (kernels/force_assembly.h).
+  template <RollingModel R>
+  void wall_forces(double dt) {
+    compute_wall_forces<R>(particles.view(), walls.data(), wall_list.view(), wall_list.entries(),
+                           params.data(), n_materials, dt);
+  }
+
+  template <bool HasWalls, bool HasBonds>
+  double assemble(double dt_kick, double dt_drift = 0.0) {
+    return assemble_forces_and_kick<HasWalls, HasBonds>(
         particles.view(), neighbors.view(), shares.view(), bonds.view(),
-        {bonds.by_gid_start(), bonds.by_gid_entry()}, walls.data(), static_cast<int>(walls.size()),
-        wall_history.view(), params.data(), n_materials, cfg.gravity, dt, dt_kick);
+        {bonds.by_gid_start(), bonds.by_gid_entry()}, wall_list.view(), cfg.gravity, dt_kick,
+        dt_drift);
   }
 
   template <RollingModel R, bool HasWalls, bool HasBonds>
-  void compute_forces_for(double dt, bool kick) {
+  double compute_forces_for(double dt, bool kick, bool drift) {
     const double t0 = omp_get_wtime();
     pair_forces<R, HasBonds>(dt);
     const double t1 = omp_get_wtime();
     if constexpr (HasBonds) counters.broken_bonds += bond_forces(dt);
     const double t2 = omp_get_wtime();
-    assemble<R, HasWalls, HasBonds>(dt, kick ? cfg.dt : 0.0);
+    if constexpr (HasWalls) wall_forces<R>(dt);
+    const double max_disp2 = assemble<HasWalls, HasBonds>(kick ? cfg.dt : 0.0, drift ? cfg.dt : 0.0);
     counters.force_seconds += t1 - t0;
     counters.bond_seconds += t2 - t1;
     counters.assemble_seconds += omp_get_wtime() - t2;
+    return max_disp2;
   }
 
   // Picks the kernel specialisation for the features this scene uses.
   template <RollingModel R>
-  void compute_forces_rolling(double dt, bool kick) {
+  double compute_forces_rolling(double dt, bool kick, bool drift) {
     const bool w = walls.size() > 0, b = has_bonds();
-    if (w && b) compute_forces_for<R, true, true>(dt, kick);
-    else if (w) compute_forces_for<R, true, false>(dt, kick);
-    else if (b) compute_forces_for<R, false, true>(dt, kick);
-    else compute_forces_for<R, false, false>(dt, kick);
+    if (w && b) return compute_forces_for<R, true, true>(dt, kick, drift);
+    if (w) return compute_forces_for<R, true, false>(dt, kick, drift);
+    if (b) return compute_forces_for<R, false, true>(dt, kick, drift);
+    return compute_forces_for<R, false, false>(dt, kick, drift);
   }
 
-  void compute_forces(double dt, bool kick) {
+  // The forces at the current positions (dt advances the springs), then with kick the second
+  // half-kick, and with drift the next step's first half-kick and drift as well; returns the
+  // drift's largest squared displacement (0 without drift).
+  double compute_forces(double dt, bool kick, bool drift = false) {
     switch (cfg.rolling) {
-      case RollingModel::none: compute_forces_rolling<RollingModel::none>(dt, kick); break;
-      case RollingModel::cdt: compute_forces_rolling<RollingModel::cdt>(dt, kick); break;
-      case RollingModel::epsd2: compute_forces_rolling<RollingModel::epsd2>(dt, kick); break;
+      case RollingModel::none: return compute_forces_rolling<RollingModel::none>(dt, kick, drift);
+      case RollingModel::cdt: return compute_forces_rolling<RollingModel::cdt>(dt, kick, drift);
+      case RollingModel::epsd2: break;
     }
+    return compute_forces_rolling<RollingModel::epsd2>(dt, kick, drift);
   }
 
   // Every device array that a continued run depends on, by name (checkpoints). Scratch arrays
@@ -552,7 +510,7 @@ struct Engine {
     particles.for_each_array(f);
     neighbors.for_each_array(f);
     shares.for_each_array(f);
-    wall_history.for_each_array(f);
+    wall_list.for_each_array(f);
     bonds.for_each_array(f);
     f("index_of_gid", index_of_gid);
     f("bond_of_slot", bond_of_slot);
@@ -578,13 +536,17 @@ struct Engine {
   }
 
   void load_checkpoint(const std::string& path) {
-    std::vector<std::string> names;
-    for_each_state_array([&](const std::string& name, auto&) { names.push_back(name); });
-    // The guards' state came with a later version of the format: a checkpoint without it
-    // resumes with no removed particles and the energy reference taken at the next check.
+    // Later versions of the format added the guards' state (a checkpoint without it resumes with
+    // no removed particles and the energy reference taken at the next check) and replaced the
+    // dense wall history (every wall and particle) by the wall list.
+    std::vector<std::string> names, optional = {"guards.energy", "guards.removed", "walls.touching"};
+    for (int k = 0; k < 6; ++k) optional.push_back(engine_detail::kDenseWallHistory + std::to_string(k));
+    for_each_state_array([&](const std::string& name, auto&) {
+      (name.rfind("walls.list.", 0) == 0 ? optional : names).push_back(name);
+    });
     const CheckpointData data =
         read_checkpoint_file(path, {"step", "particles", "bonds", "walls", "rebuilds", "broken_bonds"},
-                             names, {"guards.energy", "guards.removed"});
+                             names, optional);
     auto expect = [&](const char* what, int64_t here) {
       if (data.integers.at(what) != here)
         throw InputError("checkpoint " + path + " has " + std::to_string(data.integers.at(what)) +
@@ -594,8 +556,10 @@ struct Engine {
     expect("particles", static_cast<int64_t>(cfg.particles.size()));
     expect("bonds", bonds.size());
     expect("walls", static_cast<int64_t>(walls.size()));
+    const bool dense_walls = !data.blobs.count("walls.list.start");
     for_each_state_array([&](const std::string& name, auto& array) {
       using T = std::remove_reference_t<decltype(*array.data())>;
+      if (!data.blobs.count(name)) return;  // the wall list of a checkpoint of the dense format
       const std::vector<uint8_t>& blob = data.blobs.at(name);
       if (blob.size() % sizeof(T) != 0)
         throw InputError("checkpoint " + path + ": array '" + name + "' has a broken length");
@@ -603,7 +567,8 @@ struct Engine {
       array.upload(reinterpret_cast<const T*>(blob.data()), array.size());
     });
     particles.adopt_sizes();
-    wall_history.adopt_particle_count(particles.size());
+    if (dense_walls) adopt_dense_wall_history(data, path);
+    else wall_list.adopt_sizes();
     neighbors.adopt_sizes();
     shares.zero_forces(neighbors.pairs());
     if (data.blobs.count("guards.energy")) {
@@ -622,16 +587,44 @@ struct Engine {
     counters.pairs = neighbors.pairs();
   }
 
+  void adopt_dense_wall_history(const CheckpointData& data, const std::string& path) {
+    const std::size_t dense = walls.size() * particles.size();
+    std::vector<double> fields[6];
+    for (int k = 0; k < 6; ++k) {
+      const std::string name = engine_detail::kDenseWallHistory + std::to_string(k);
+      if (!data.blobs.count(name) || !data.blobs.count("walls.touching"))
+        throw InputError("checkpoint " + path + " has no wall contact history (neither "
+                         "'walls.list.*' nor '" + name + "')");
+      fields[k] = engine_detail::values_of<double>(data.blobs.at(name), name, path);
+      if (fields[k].size() != dense)
+        throw InputError("checkpoint " + path + ": array '" + name + "' has a broken length");
+    }
+    const std::vector<uint8_t>& touching = data.blobs.at("walls.touching");
+    if (touching.size() != dense)
+      throw InputError("checkpoint " + path + ": array 'walls.touching' has a broken length");
+    wall_list.adopt_dense_history(particles.view(), walls.data(), static_cast<int>(walls.size()),
+                                  skin, fields, touching);
+  }
+
+  // Velocity Verlet steps. Between two steps of one call that no guard looks at, the force
+  // assembly does the next step's first half-kick and drift itself (one pass over the particles
+  // fewer, the same arithmetic); every call ends with the state at a whole step.
   void advance(long steps) {
     const double half_skin2 = 0.25 * skin * skin;
+    bool drifted = false;  // the first half-kick and drift of this step are done
+    double max_disp2 = 0.0;
     for (long k = 0; k < steps; ++k) {
-      const double t0 = omp_get_wtime();
-      const double max_disp2 = kick_and_drift(particles.view(), cfg.dt);
-      counters.integrate_seconds += omp_get_wtime() - t0;
+      if (!drifted) {
+        const double t0 = omp_get_wtime();
+        max_disp2 = kick_and_drift(particles.view(), cfg.dt);
+        counters.integrate_seconds += omp_get_wtime() - t0;
+      }
       if (max_disp2 > half_skin2 || rebuild_requested) rebuild(/*carry_history=*/true);
-      compute_forces(cfg.dt, /*kick=*/true);
+      const bool guard_next = cfg.guard_every > 0 && (step + 1) % cfg.guard_every == 0;
+      drifted = k + 1 < steps && !guard_next;
+      max_disp2 = compute_forces(cfg.dt, /*kick=*/true, drifted);
       ++step;
-      if (cfg.guard_every > 0 && step % cfg.guard_every == 0) {
+      if (guard_next) {
         check_overlaps();
         if (cfg.max_energy_growth > 0.0) check_energy();
       }

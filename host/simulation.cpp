@@ -68,13 +68,12 @@ long Simulation::contact_count() const {
 }
 
 long Simulation::wall_contact_count() const {
-  return count_nonzero(engine_->wall_history.touching(),
-                       static_cast<long>(engine_->walls.size()) * engine_->particles.size());
+  return count_nonzero(engine_->wall_list.touching(), engine_->wall_list.entries());
 }
 
 std::size_t Simulation::device_bytes() const {
   const Engine& s = *engine_;
-  return s.particles.bytes() + s.params.bytes() + s.walls.bytes() + s.wall_history.bytes() +
+  return s.particles.bytes() + s.params.bytes() + s.walls.bytes() + s.wall_list.bytes() +
          s.neighbors.bytes() + s.shares.bytes() + s.index_of_gid.bytes() + s.bonds.bytes() +
          s.bond_of_slot.bytes();
 }

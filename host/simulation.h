@@ -56,8 +56,8 @@ struct RunCounters {
   long pairs = 0;          // neighbour pairs in the current list
   double build_seconds = 0.0;  // wall time spent in rebuilds
   double force_seconds = 0.0;  // wall time in pair forces
-  double assemble_seconds = 0.0;  // partner shares, walls, gravity, kick
-  double integrate_seconds = 0.0; // kick and drift
+  double assemble_seconds = 0.0;  // partner shares, walls, gravity, kick (+ the fused drift)
+  double integrate_seconds = 0.0; // kick and drift, where not fused into the assembly
   double bond_seconds = 0.0;      // bond forces and breakage
   long broken_bonds = 0;          // bonds broken so far
 };

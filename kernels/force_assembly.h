@@ -1,29 +1,23 @@
-// Completes the force and torque on each particle after the pair and bond kernels: adds the
-// partner shares of its pairs (one contiguous range of the reverse list, fixed order), its bond shares (HasBonds), the wall
-// contacts (HasWalls) and gravity, then applies the
-// second half-kick of velocity Verlet (kernels/integrator.h). dt advances the wall-contact
-// history; dt_kick is the kick's step (0 when only the forces are wanted, as at start-up).
+// Completes the force and torque on each particle after the pair, bond and wall kernels: adds
+// the partner shares of its pairs (one contiguous range of the reverse list, fixed order), its
+// bond shares (HasBonds), its wall contacts (HasWalls, kernels/wall_forces.h) and gravity, then
+// applies the second half-kick of velocity Verlet (kernels/integrator.h). dt_kick is the kick's
+// step (0 when only the forces are wanted, as at start-up).
+// dt_drift > 0 goes on with the next step's first half-kick and drift (kick_and_drift_particle,
+// the same arithmetic as kick_and_drift: the results do not change) while the particle is in
+// registers, and returns the largest squared displacement; the caller asks for it when nothing
+// needs the state between the two steps (output, guards).
 #pragma once
 #include <cstdint>
 
 #include "bonds.h"
-#include "contact_params.h"
-#include "hertz_mindlin.h"
 #include "integrator.h"
 #include "neighbor_list.h"
 #include "pair_forces.h"
 #include "particles.h"
-#include "rolling_resistance.h"
-#include "walls.h"
+#include "wall_list.h"
 
 namespace odem {
-
-// Per (wall, particle) contact history, index w * n + i.
-struct WallHistoryView {
-  double *shear_x, *shear_y, *shear_z;
-  double *roll_x, *roll_y, *roll_z;
-  uint8_t* touching;
-};
 
 // The bonds of each particle, by global id (kernels/bonds.h, BondArrays).
 struct BondsOfParticle {
@@ -32,15 +26,13 @@ struct BondsOfParticle {
 };
 
 ODEM_DEVICE_BEGIN
-// Particle i: its force and torque completed, then its second half-kick.
-template <RollingModel Rolling, bool HasWalls, bool HasBonds>
-ODEM_ALWAYS_INLINE void assemble_particle(const ParticleView p, const NeighborView nl,
+// Particle i: its force and torque completed, then its second half-kick (and, with dt_drift,
+// the next first half-kick and drift: returns its squared displacement, else 0).
+template <bool HasWalls, bool HasBonds>
+ODEM_ALWAYS_INLINE double assemble_particle(const ParticleView p, const NeighborView nl,
                                           const PartnerShareView share, const BondView bonds,
-                                          const BondsOfParticle bonds_of, const Wall* walls,
-                                          int n_walls, const WallHistoryView wh,
-                                          const PairParams* params, int n_materials,
-                                          Vec3 gravity, double dt, double dt_kick, int i) {
-  const int n = p.n;
+                                          const BondsOfParticle bonds_of, const WallListView wl,
+                                          Vec3 gravity, double dt_kick, double dt_drift, int i) {
   Vec3 f = load3(p.fx, p.fy, p.fz, i);
   Vec3 t = load3(p.tx, p.ty, p.tz, i);
   for (int k = nl.rev_start[i]; k < nl.rev_start[i + 1]; ++k) {  // zero where not in contact
@@ -61,50 +53,19 @@ ODEM_ALWAYS_INLINE void assemble_particle(const ParticleView p, const NeighborVi
       }
     }
   }
-  const double inv_m = p.inv_mass[i];
   if constexpr (HasWalls) {
-    const Vec3 xi = load3(p.x, p.y, p.z, i);
-    const Vec3 vi = load3(p.vx, p.vy, p.vz, i);
-    const Vec3 wi = load3(p.wx, p.wy, p.wz, i);
-    const double ri = p.radius[i];
-    const int row = p.material[i] * n_materials;
-    for (int w = 0; w < n_walls; ++w) {
-      const int hk = w * n + i;
-      double dist;
-      Vec3 nrm;
-      if (!wall_may_touch(walls[w], xi, ri) || !wall_distance(walls[w], xi, dist, nrm) ||
-          dist >= ri) {
-        if (wh.touching[hk]) {
-          wh.touching[hk] = 0;
-          wh.shear_x[hk] = wh.shear_y[hk] = wh.shear_z[hk] = 0.0;
-          wh.roll_x[hk] = wh.roll_y[hk] = wh.roll_z[hk] = 0.0;
-        }
-        continue;
-      }
-      const double overlap = ri - dist;
-      const double ci = ri - 0.5 * overlap;
-      const Vec3 v_rel = vi - ci * cross(wi, nrm);
-      const PairParams& pp = params[row + walls[w].material];
-      Vec3 shear{wh.shear_x[hk], wh.shear_y[hk], wh.shear_z[hk]};
-      const HertzMindlinResult c =
-          hertz_mindlin_force(nrm, overlap, v_rel, ri, inv_m > 0.0 ? 1.0 / inv_m : 0.0, pp, dt,
-                              shear);
-      wh.shear_x[hk] = shear.x; wh.shear_y[hk] = shear.y; wh.shear_z[hk] = shear.z;
-      Vec3 roll{wh.roll_x[hk], wh.roll_y[hk], wh.roll_z[hk]};
-      const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi, ri, c.fn, c.k_t,
-                                                          pp.rolling_friction, dt, roll);
-      if constexpr (Rolling == RollingModel::epsd2) {
-        wh.roll_x[hk] = roll.x; wh.roll_y[hk] = roll.y; wh.roll_z[hk] = roll.z;
-      }
-      wh.touching[hk] = 1;
-      f += c.fn * nrm + c.ft;
-      t += m_r - ci * cross(nrm, c.ft);
+    for (int k = wl.start[i]; k < wl.start[i + 1]; ++k) {  // in wall order
+      if (!wl.touching[k]) continue;
+      f += load3(wl.fx, wl.fy, wl.fz, k);
+      t += load3(wl.tx, wl.ty, wl.tz, k);
     }
   }
+  const double inv_m = p.inv_mass[i];
   if (inv_m > 0.0) f += (1.0 / inv_m) * gravity;
   store3(p.fx, p.fy, p.fz, i, f);
   store3(p.tx, p.ty, p.tz, i, t);
   half_kick(p, i, f, t, dt_kick);
+  return dt_drift > 0.0 ? kick_and_drift_particle(p, i, f, t, dt_drift) : 0.0;
 }
 ODEM_DEVICE_END
 
@@ -113,40 +74,46 @@ constexpr int kAssemblyBlock = 1024;  // particles per block on the CPU
 
 // CPU: particles i0 .. i1. A function of its own so that the views are locals, which the byte
 // stores to the wall flags cannot alias (in the parallel loop's body they would be reloaded).
-template <RollingModel Rolling, bool HasWalls, bool HasBonds>
-void assemble_block(const ParticleView p, const NeighborView nl, const PartnerShareView share,
-                    const BondView bonds, const BondsOfParticle bonds_of, const Wall* walls,
-                    int n_walls, const WallHistoryView wh, const PairParams* params,
-                    int n_materials, Vec3 gravity, double dt, double dt_kick, int i0, int i1) {
-  for (int i = i0; i < i1; ++i)
-    assemble_particle<Rolling, HasWalls, HasBonds>(p, nl, share, bonds, bonds_of, walls, n_walls,
-                                                   wh, params, n_materials, gravity, dt, dt_kick,
-                                                   i);
+template <bool HasWalls, bool HasBonds>
+double assemble_block(const ParticleView p, const NeighborView nl, const PartnerShareView share,
+                      const BondView bonds, const BondsOfParticle bonds_of, const WallListView wl,
+                      Vec3 gravity, double dt_kick, double dt_drift, int i0, int i1) {
+  double max_disp2 = 0.0;
+  for (int i = i0; i < i1; ++i) {
+    const double d2 = assemble_particle<HasWalls, HasBonds>(
+        p, nl, share, bonds, bonds_of, wl, gravity, dt_kick, dt_drift, i);
+    max_disp2 = d2 > max_disp2 ? d2 : max_disp2;
+  }
+  return max_disp2;
 }
 #endif
 
-template <RollingModel Rolling, bool HasWalls, bool HasBonds>
-void assemble_forces_and_kick(const ParticleView p, const NeighborView nl,
-                              const PartnerShareView share, const BondView bonds,
-                              const BondsOfParticle bonds_of, const Wall* walls, int n_walls,
-                              const WallHistoryView wh, const PairParams* params, int n_materials,
-                              Vec3 gravity, double dt, double dt_kick) {
+// Returns the largest squared displacement of the drift (dt_drift > 0), else 0.
+template <bool HasWalls, bool HasBonds>
+double assemble_forces_and_kick(const ParticleView p, const NeighborView nl,
+                                const PartnerShareView share, const BondView bonds,
+                                const BondsOfParticle bonds_of, const WallListView wl,
+                                Vec3 gravity, double dt_kick, double dt_drift) {
   const int n = p.n;
+  double max_disp2 = 0.0;
 #if defined(ODEM_OFFLOAD_DEVICE)
-  ODEM_FOR(p, nl, share, bonds, bonds_of, walls, wh, params, gravity)
-  for (int i = 0; i < n; ++i)
-    assemble_particle<Rolling, HasWalls, HasBonds>(p, nl, share, bonds, bonds_of, walls, n_walls,
-                                                   wh, params, n_materials, gravity, dt, dt_kick,
-                                                   i);
+  ODEM_FOR_REDUCE(max : max_disp2, p, nl, share, bonds, bonds_of, wl, gravity)
+  for (int i = 0; i < n; ++i) {
+    const double d2 = assemble_particle<HasWalls, HasBonds>(
+        p, nl, share, bonds, bonds_of, wl, gravity, dt_kick, dt_drift, i);
+    max_disp2 = d2 > max_disp2 ? d2 : max_disp2;
+  }
 #else
   const int n_blocks = (n + kAssemblyBlock - 1) / kAssemblyBlock;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) reduction(max : max_disp2)
   for (int b = 0; b < n_blocks; ++b) {
     const int i0 = b * kAssemblyBlock, i1 = i0 + kAssemblyBlock < n ? i0 + kAssemblyBlock : n;
-    assemble_block<Rolling, HasWalls, HasBonds>(p, nl, share, bonds, bonds_of, walls, n_walls, wh,
-                                                params, n_materials, gravity, dt, dt_kick, i0, i1);
+    const double d2 = assemble_block<HasWalls, HasBonds>(
+        p, nl, share, bonds, bonds_of, wl, gravity, dt_kick, dt_drift, i0, i1);
+    max_disp2 = d2 > max_disp2 ? d2 : max_disp2;
   }
 #endif
+  return max_disp2;
 }
 
 }  // namespace odem

@@ -16,27 +16,36 @@ inline void half_kick(const ParticleView& p, int i, Vec3 f, Vec3 t, double dt) {
   p.wx[i] += hi * t.x; p.wy[i] += hi * t.y; p.wz[i] += hi * t.z;
 }
 
+// First half-kick (force f, torque t) and drift of particle i. Returns its squared displacement
+// since the last neighbour build; a non-finite position returns 1e300 (it forces a rebuild,
+// where the guard names the particle).
+inline double kick_and_drift_particle(const ParticleView& p, int i, Vec3 f, Vec3 t, double dt) {
+  half_kick(p, i, f, t, dt);
+  p.x[i] += dt * p.vx[i];
+  p.y[i] += dt * p.vy[i];
+  p.z[i] += dt * p.vz[i];
+  const double dx = p.x[i] - p.x_ref[i], dy = p.y[i] - p.y_ref[i], dz = p.z[i] - p.z_ref[i];
+  const double d2 = dx * dx + dy * dy + dz * dz;
+  return d2 == d2 ? d2 : 1e300;
+}
+
 }  // namespace odem
 ODEM_DEVICE_END
 
 namespace odem {
 
-// First half-kick and drift. Returns the largest squared displacement since the last neighbour
-// build, so the caller can decide on a rebuild without another pass.
+// First half-kick and drift of every particle, from the stored forces. Returns the largest
+// squared displacement since the last neighbour build, so the caller can decide on a rebuild
+// without another pass. (The force assembly does the same for the next step when it may:
+// kernels/force_assembly.h, dt_drift.)
 inline double kick_and_drift(const ParticleView p, double dt) {
   const int n = p.n;
   double max_disp2 = 0.0;
   ODEM_FOR_REDUCE(max : max_disp2, p)
   for (int i = 0; i < n; ++i) {
-    half_kick(p, i, load3(p.fx, p.fy, p.fz, i), load3(p.tx, p.ty, p.tz, i), dt);
-    p.x[i] += dt * p.vx[i];
-    p.y[i] += dt * p.vy[i];
-    p.z[i] += dt * p.vz[i];
-    const double dx = p.x[i] - p.x_ref[i], dy = p.y[i] - p.y_ref[i], dz = p.z[i] - p.z_ref[i];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    // A non-finite position forces a rebuild, where the guard names the particle.
-    const double d2_or_huge = d2 == d2 ? d2 : 1e300;
-    max_disp2 = d2_or_huge > max_disp2 ? d2_or_huge : max_disp2;
+    const double d2 =
+        kick_and_drift_particle(p, i, load3(p.fx, p.fy, p.fz, i), load3(p.tx, p.ty, p.tz, i), dt);
+    max_disp2 = d2 > max_disp2 ? d2 : max_disp2;
   }
   return max_disp2;
 }

@@ -198,12 +198,12 @@ struct MechanicalEnergy {
 
 inline MechanicalEnergy particle_and_contact_energy(
     const ParticleView p, const NeighborView nl, const PairHistoryView h, const uint8_t* touching,
-    const Wall* walls, int n_walls, const WallHistoryView wh, const PairParams* params,
+    const Wall* walls, const WallListView wl, const PairParams* params,
     int n_materials, Vec3 g, double g_dot_datum) {
   const int n = p.n;
   double et = 0.0, er = 0.0, eg = 0.0, eu = 0.0;
   ODEM_FOR_CLAUSES(reduction(+ : et, er, eg, eu)
-                   firstprivate(p, nl, h, touching, walls, wh, params, g))
+                   firstprivate(p, nl, h, touching, walls, wl, params, g))
   for (int i = 0; i < n; ++i) {
     const KineticEnergy e = kinetic_energy_of(p, i);
     et += e.translational;
@@ -222,15 +222,15 @@ inline MechanicalEnergy particle_and_contact_energy(
                                    Vec3{h.shear_x[s], h.shear_y[s], h.shear_z[s]},
                                    Vec3{h.roll_x[s], h.roll_y[s], h.roll_z[s]});
     }
-    for (int w = 0; w < n_walls; ++w) {
-      const int hk = w * n + i;
+    for (int k = wl.start[i]; k < wl.start[i + 1]; ++k) {
+      const Wall& wall = walls[wl.wall[k]];
       double distance;
       Vec3 normal;
-      if (!wh.touching[hk] || !wall_distance(walls[w], xi, distance, normal) || distance >= ri)
+      if (!wl.touching[k] || !wall_distance(wall, xi, distance, normal) || distance >= ri)
         continue;
-      eu += contact_elastic_energy(ri - distance, ri, params[row + walls[w].material],
-                                   Vec3{wh.shear_x[hk], wh.shear_y[hk], wh.shear_z[hk]},
-                                   Vec3{wh.roll_x[hk], wh.roll_y[hk], wh.roll_z[hk]});
+      eu += contact_elastic_energy(ri - distance, ri, params[row + wall.material],
+                                   Vec3{wl.shear_x[k], wl.shear_y[k], wl.shear_z[k]},
+                                   Vec3{wl.roll_x[k], wl.roll_y[k], wl.roll_z[k]});
     }
   }
   return {et, er, eg, eu};

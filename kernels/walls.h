@@ -37,14 +37,16 @@ inline bool wall_distance(const Wall& w, Vec3 x, double& distance, Vec3& normal)
   return true;
 }
 
-// A quick test before wall_distance: false when the wall certainly does not touch a sphere of
-// radius r at x. For a plane it is wall_distance's own test; for a cylinder it needs no square
-// root or division (rho^2 well below (R - r)^2: the margin leaves the borderline cases to the
-// exact test), so skipping the walls it rules out changes no result.
-inline bool wall_may_touch(const Wall& w, Vec3 x, double r) {
-  if (w.type == kWallPlane) return dot(x - w.point, w.normal) < r;
-  if (x.z < w.z_min || x.z > w.z_max) return false;
-  const double dx = x.x - w.cx, dy = x.y - w.cy, inner = w.radius - r;
+// Whether a sphere of radius r whose centre stays within `margin` of x may touch the wall: the
+// wall neighbour list's test (kernels/wall_list.h, margin = the skin). Conservative: a plane is
+// kept while its signed distance from x is below r + margin (it changes by at most |x' - x|); so
+// is a cylinder (its radial distance R - rho changes by at most |x' - x| too), and its z range is
+// widened by the margin. The cylinder test needs no square root: rho^2 well below (R - r - margin)^2 (the
+// factor leaves the borderline cases in the list).
+inline bool wall_within_reach(const Wall& w, Vec3 x, double r, double margin) {
+  if (w.type == kWallPlane) return dot(x - w.point, w.normal) < r + margin;
+  if (x.z < w.z_min - margin || x.z > w.z_max + margin) return false;
+  const double dx = x.x - w.cx, dy = x.y - w.cy, inner = w.radius - r - margin;
   return !(inner > 0.0 && dx * dx + dy * dy < (1.0 - 1e-12) * inner * inner);
 }
 

@@ -182,9 +182,11 @@ class Scene {
   template <RollingModel R, bool HasBonds>
   void pair_forces() { engine_.pair_forces<R, HasBonds>(engine_.cfg.dt); }
   long bond_forces() { return engine_.bond_forces(engine_.cfg.dt); }
+  template <RollingModel R>
+  void wall_forces() { engine_.wall_forces<R>(engine_.cfg.dt); }
   // The force assembly with the kick of dt = 0: the state stays as it is.
-  template <RollingModel R, bool HasWalls, bool HasBonds>
-  void assemble() { engine_.assemble<R, HasWalls, HasBonds>(engine_.cfg.dt, 0.0); }
+  template <bool HasWalls, bool HasBonds>
+  void assemble() { engine_.assemble<HasWalls, HasBonds>(0.0); }
   // Kick and drift with dt = 0 (positions stay, the loop does its full work).
   double integrate() { return kick_and_drift(engine_.particles.view(), 0.0); }
 
@@ -253,8 +255,9 @@ void register_benchmarks(const SceneOptions& bed) {
   add("pair_forces", bed, [](Scene& s) { s.pair_forces<R::epsd2, false>(); }, per_pair);
   add("pair_forces", impact, [](Scene& s) { s.pair_forces<R::epsd2, true>(); }, per_pair);
   add("bond_forces", impact, [](Scene& s) { benchmark::DoNotOptimize(s.bond_forces()); }, per_bond);
-  add("force_assembly", bed, [](Scene& s) { s.assemble<R::epsd2, true, false>(); }, per_particle);
-  add("force_assembly", impact, [](Scene& s) { s.assemble<R::epsd2, true, true>(); }, per_particle);
+  add("wall_forces", bed, [](Scene& s) { s.wall_forces<R::epsd2>(); }, per_particle);
+  add("force_assembly", bed, [](Scene& s) { s.assemble<true, false>(); }, per_particle);
+  add("force_assembly", impact, [](Scene& s) { s.assemble<true, true>(); }, per_particle);
   add("integration", bed, [](Scene& s) { benchmark::DoNotOptimize(s.integrate()); }, per_particle);
 
   // The whole engine step (host/simulation.h), rebuilds included when the grains move far enough.
@@ -272,16 +275,14 @@ void register_benchmarks(const SceneOptions& bed) {
   // EPSD2 with mu_r = 0 against no rolling model.
   add_pair("bonds", "pair_forces", bed, [](Scene& s) { s.pair_forces<R::epsd2, true>(); },
            [](Scene& s) { s.pair_forces<R::epsd2, false>(); }, per_pair);
-  add_pair("bonds", "force_assembly", bed, [](Scene& s) { s.assemble<R::epsd2, true, true>(); },
-           [](Scene& s) { s.assemble<R::epsd2, true, false>(); }, per_particle);
-  add_pair("walls", "force_assembly", no_walls,
-           [](Scene& s) { s.assemble<R::epsd2, true, false>(); },
-           [](Scene& s) { s.assemble<R::epsd2, false, false>(); }, per_particle);
+  add_pair("bonds", "force_assembly", bed, [](Scene& s) { s.assemble<true, true>(); },
+           [](Scene& s) { s.assemble<true, false>(); }, per_particle);
+  add_pair("walls", "force_assembly", no_walls, [](Scene& s) { s.assemble<true, false>(); },
+           [](Scene& s) { s.assemble<false, false>(); }, per_particle);
   add_pair("rolling", "pair_forces", mu_r0, [](Scene& s) { s.pair_forces<R::epsd2, false>(); },
            [](Scene& s) { s.pair_forces<R::none, false>(); }, per_pair);
-  add_pair("rolling", "force_assembly", mu_r0,
-           [](Scene& s) { s.assemble<R::epsd2, true, false>(); },
-           [](Scene& s) { s.assemble<R::none, true, false>(); }, per_particle);
+  add_pair("rolling", "wall_forces", mu_r0, [](Scene& s) { s.wall_forces<R::epsd2>(); },
+           [](Scene& s) { s.wall_forces<R::none>(); }, per_particle);
 }
 
 // The beds: --grains=N[,N...] (lattice beds; default 8000,50000 unless a --case is given) and

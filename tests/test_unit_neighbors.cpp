@@ -294,7 +294,7 @@ Packing sheared_packing() {
 }
 
 // Contact history survives a re-sort: the sheared packing run 1000 steps with request_rebuild()
-// before every step (cell sort, permutation of particles and wall history, new list, pair history
+// before every step (cell sort, permutation of the particles, new lists of pairs and walls, history
 // carried over, at every step) follows the same trajectory as the plain run (rebuilds only when
 // the skin requires), to 1e-10 relative (positions relative to the largest radius, velocities and
 // spins to their largest values). The two runs sum forces in different orders after a re-sort, so

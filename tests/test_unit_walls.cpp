@@ -1,11 +1,13 @@
-// The quick wall test of the assembly (kernels/walls.h, wall_may_touch) against the exact one
-// (wall_distance and overlap): the assembly skips a wall that wall_may_touch rules out, so it
-// must never rule out a touching sphere, also within a few ulps of touching; and it must rule
-// out the grains well inside a cylinder (else it saves nothing). Reference: the exact test.
+// The wall neighbour list's test (kernels/walls.h, wall_within_reach) against the exact contact
+// test (wall_distance and overlap): the list (kernels/wall_list.h) holds only the walls this test
+// keeps, so it must never drop a wall that a sphere touches after moving by up to the margin,
+// also within a few ulps of touching; and it must drop the grains well inside a cylinder (else
+// the list saves nothing). Reference: the exact test.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <algorithm>
 #include <random>
 
 #include "kernels/walls.h"
@@ -39,8 +41,9 @@ Wall plane() {
   return w;
 }
 
-// Spheres whose surface is within a few ulps of the wall (both sides), and others anywhere.
-TEST(WallReach, NeverRulesOutATouchingSphere) {
+// Spheres whose surface is within a few ulps of the wall (both sides), and others anywhere; each
+// tested where it is (margin 0) and from a point up to `margin` away (the list's use).
+TEST(WallReach, NeverRulesOutASphereThatTouchesWithinTheMargin) {
   const double inf = std::numeric_limits<double>::infinity();
   const Wall walls[] = {cylinder(-inf, inf), cylinder(0.0, 0.01), plane()};
   std::mt19937_64 rng(7);
@@ -63,13 +66,22 @@ TEST(WallReach, NeverRulesOutATouchingSphere) {
         x = w.point + (r + gap) * w.normal + 0.01 * (t - dot(t, w.normal) * w.normal);
       }
       const bool exact = touches_exactly(w, x, r);
-      const bool may = wall_may_touch(w, x, r);
+      const bool may = wall_within_reach(w, x, r, 0.0);
       ++tested;
       touching += exact;
       ruled_out += !may;
       ASSERT_TRUE(!exact || may) << "a touching sphere was ruled out: r " << r << " gap " << gap;
       if (w.type == kWallPlane) {
-        ASSERT_EQ(exact, may) << "the plane test is the exact one";
+        ASSERT_EQ(exact, may) << "with no margin the plane test is the exact one";
+      }
+      // The same sphere seen from a point within the margin (any direction, up to the margin):
+      // the list built there must hold the wall.
+      const double margin = 2e-4;
+      const Vec3 dir{unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5};
+      const Vec3 from = x + (margin * unit(rng) / std::max(norm(dir), 1e-3)) * dir;
+      if (norm(from - x) <= margin) {
+        ASSERT_TRUE(!exact || wall_within_reach(w, from, r, margin))
+            << "a sphere touching within the margin was ruled out: r " << r << " gap " << gap;
       }
     }
   }
@@ -79,13 +91,22 @@ TEST(WallReach, NeverRulesOutATouchingSphere) {
 
 TEST(WallReach, RulesOutGrainsInsideACylinderAndOutsideItsHeight) {
   const Wall w = cylinder(0.0, 0.01);
-  const double r = 0.001;
-  EXPECT_FALSE(wall_may_touch(w, {w.cx, w.cy, 0.005}, r));              // on the axis
-  EXPECT_FALSE(wall_may_touch(w, {w.cx + 0.019 - 1e-9, w.cy, 0.005}, r));  // 1 nm clear
-  EXPECT_TRUE(wall_may_touch(w, {w.cx + 0.0195, w.cy, 0.005}, r));       // overlapping
-  EXPECT_FALSE(wall_may_touch(w, {w.cx + 0.0195, w.cy, 0.0101}, r));     // above z_max
+  const double r = 0.001, m = 2e-4;
+  EXPECT_FALSE(wall_within_reach(w, {w.cx, w.cy, 0.005}, r, m));                  // on the axis
+  EXPECT_FALSE(wall_within_reach(w, {w.cx + 0.019 - 1e-9, w.cy, 0.005}, r, 0.0));  // 1 nm clear
+  EXPECT_TRUE(wall_within_reach(w, {w.cx + 0.019 - 1e-9, w.cy, 0.005}, r, m));     // within m
+  EXPECT_FALSE(wall_within_reach(w, {w.cx + 0.0185, w.cy, 0.005}, r, m));         // 0.3 mm clear
+  EXPECT_TRUE(wall_within_reach(w, {w.cx + 0.0195, w.cy, 0.005}, r, 0.0));        // overlapping
+  EXPECT_FALSE(wall_within_reach(w, {w.cx + 0.0195, w.cy, 0.0101}, r, 0.0));      // above z_max
+  EXPECT_TRUE(wall_within_reach(w, {w.cx + 0.0195, w.cy, 0.0101}, r, m));         // within m of it
+  EXPECT_FALSE(wall_within_reach(w, {w.cx + 0.0195, w.cy, 0.0103}, r, m));
   // A grain wider than the cylinder's radius is never ruled out by the radial test.
-  EXPECT_TRUE(wall_may_touch(w, {w.cx, w.cy, 0.005}, 0.03));
+  EXPECT_TRUE(wall_within_reach(w, {w.cx, w.cy, 0.005}, 0.03, 0.0));
+  // A plane: within r + m of its signed distance, including behind it.
+  const Wall p = plane();
+  EXPECT_TRUE(wall_within_reach(p, p.point + (r + 0.9 * m) * p.normal, r, m));
+  EXPECT_FALSE(wall_within_reach(p, p.point + (r + 1.1 * m) * p.normal, r, m));
+  EXPECT_TRUE(wall_within_reach(p, p.point - r * p.normal, r, m));
 }
 
 }  // namespace
