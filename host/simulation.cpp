@@ -74,8 +74,9 @@ long Simulation::wall_contact_count() const {
 std::size_t Simulation::device_bytes() const {
   const Engine& s = *engine_;
   return s.particles.bytes() + s.params.bytes() + s.walls.bytes() + s.wall_list.bytes() +
-         s.neighbors.bytes() + s.shares.bytes() + s.index_of_gid.bytes() + s.bonds.bytes() +
-         s.bond_of_slot.bytes();
+         s.sorter.bytes() + s.permuter.bytes() + s.neighbors.bytes() + s.shares.bytes() +
+         s.index_of_gid.bytes() + s.bonds.bytes() + s.bond_of_slot.bytes() +
+         s.tracked_ids.bytes() + s.tracked_values.bytes();
 }
 
 long Simulation::bond_count() const { return engine_->bonds.size(); }

@@ -107,6 +107,9 @@ class CellSort {
 
   const int32_t* order() const { return order_.data(); }
   const int32_t* cell_start() const { return start_.data(); }
+  std::size_t bytes() const {
+    return cell_.bytes() + count_.bytes() + start_.bytes() + order_.bytes() + scan_.bytes();
+  }
 
  private:
   DeviceArray<int32_t> cell_, count_, start_, order_;
@@ -127,8 +130,8 @@ inline void forget_particles(const int64_t* gid, int from, int to, int32_t* inde
   for (int k = from; k < to; ++k) index_of_gid[gid[k]] = -1;
 }
 
-// Applies a permutation to every array of the particle state (and any per-particle arrays the
-// caller adds, such as wall-contact history), through one scratch buffer per element type.
+// Applies a permutation to every array of the particle state, through one scratch buffer per
+// element type.
 class Permuter {
  public:
   void apply(DeviceArray<double>& a, const int32_t* order, int n) { apply_typed(a, scratch_d_, order, n); }
@@ -141,6 +144,7 @@ class Permuter {
     apply(p.flags(), order, n);
     apply(p.gid(), order, n);
   }
+  std::size_t bytes() const { return scratch_d_.bytes() + scratch_i_.bytes() + scratch_l_.bytes(); }
 
  private:
   template <class T>

@@ -151,7 +151,8 @@ class NeighborList {
   long pairs() const { return pairs_; }
   std::size_t bytes() const {
     return start_.bytes() + partner_.bytes() + rev_start_.bytes() + rev_pos_.bytes() +
-           owner_.bytes() + history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes();
+           owner_.bytes() + history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes() +
+           rev_count_.bytes() + scan_.bytes();
   }
 
  private:

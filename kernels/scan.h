@@ -45,6 +45,8 @@ class ExclusiveScan {
     if (n == 0) write_to_device<int32_t>(out, 0);
   }
 
+  std::size_t bytes() const { return block_sums_.bytes(); }
+
  private:
   static constexpr int kBlock = 512;
   DeviceArray<int32_t> block_sums_;

@@ -134,7 +134,7 @@ class WallList {
   std::size_t bytes() const {
     std::size_t b = start_.bytes() + particle_.bytes() + wall_.bytes() + count_.bytes() +
                     new_start_.bytes() + new_particle_.bytes() + new_wall_.bytes() +
-                    touching_.bytes() + new_touching_.bytes();
+                    touching_.bytes() + new_touching_.bytes() + scan_.bytes();
     for (int k = 0; k < 6; ++k) b += f_[k].bytes() + new_f_[k].bytes() + force_[k].bytes();
     return b;
   }
