@@ -537,12 +537,14 @@ struct Engine {
 
   void load_checkpoint(const std::string& path) {
     // Later versions of the format added the guards' state (a checkpoint without it resumes with
-    // no removed particles and the energy reference taken at the next check) and replaced the
-    // dense wall history (every wall and particle) by the wall list.
+    // no removed particles and the energy reference taken at the next check) and the far region
+    // of the neighbour list, and replaced the dense wall history (every wall and particle) by the
+    // wall list.
     std::vector<std::string> names, optional = {"guards.energy", "guards.removed", "walls.touching"};
     for (int k = 0; k < 6; ++k) optional.push_back(engine_detail::kDenseWallHistory + std::to_string(k));
     for_each_state_array([&](const std::string& name, auto&) {
-      (name.rfind("walls.list.", 0) == 0 ? optional : names).push_back(name);
+      const bool later = name.rfind("walls.list.", 0) == 0 || name == "neighbors.far_start";
+      (later ? optional : names).push_back(name);
     });
     const CheckpointData data =
         read_checkpoint_file(path, {"step", "particles", "bonds", "walls", "rebuilds", "broken_bonds"},
@@ -559,7 +561,7 @@ struct Engine {
     const bool dense_walls = !data.blobs.count("walls.list.start");
     for_each_state_array([&](const std::string& name, auto& array) {
       using T = std::remove_reference_t<decltype(*array.data())>;
-      if (!data.blobs.count(name)) return;  // the wall list of a checkpoint of the dense format
+      if (!data.blobs.count(name)) return;  // an array that the earlier formats lack
       const std::vector<uint8_t>& blob = data.blobs.at(name);
       if (blob.size() % sizeof(T) != 0)
         throw InputError("checkpoint " + path + ": array '" + name + "' has a broken length");
@@ -569,7 +571,7 @@ struct Engine {
     particles.adopt_sizes();
     if (dense_walls) adopt_dense_wall_history(data, path);
     else wall_list.adopt_sizes();
-    neighbors.adopt_sizes();
+    neighbors.adopt_sizes(/*with_far=*/data.blobs.count("neighbors.far_start") > 0);
     shares.zero_forces(neighbors.pairs());
     if (data.blobs.count("guards.energy")) {
       const std::vector<double> energy =

@@ -292,16 +292,17 @@ inline void find_bonds_of_slots(const ParticleView p, const NeighborView nl, con
   ODEM_FOR(p, nl, b, by_gid_start, by_gid_entry, bond_of_slot)
   for (int i = 0; i < n; ++i) {
     const int64_t g = p.gid[i];
-    for (int s = nl.start[i]; s < nl.start[i + 1]; ++s) {
-      const int64_t other = p.gid[nl.partner[s]];
-      int32_t found = -1;
-      for (int e = by_gid_start[g]; e < by_gid_start[g + 1]; ++e) {
-        const int32_t k = by_gid_entry[e] >> 1;
-        const int64_t end = (by_gid_entry[e] & 1) ? b.gid_i[k] : b.gid_j[k];
-        if (end == other) { found = k; break; }
+    for (int r = 0; r < 2; ++r)
+      for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
+        const int64_t other = p.gid[nl.partner[s]];
+        int32_t found = -1;
+        for (int e = by_gid_start[g]; e < by_gid_start[g + 1]; ++e) {
+          const int32_t k = by_gid_entry[e] >> 1;
+          const int64_t end = (by_gid_entry[e] & 1) ? b.gid_i[k] : b.gid_j[k];
+          if (end == other) { found = k; break; }
+        }
+        bond_of_slot[s] = found;
       }
-      bond_of_slot[s] = found;
-    }
   }
 }
 

@@ -48,6 +48,23 @@ ODEM_DEVICE_END
 
 namespace odem {
 
+// The placement pass of a counting sort: out[start[key[k]] + m] = k for k < n, m counting up
+// within each key (in no fixed order: callers sort each key's range afterwards); start is the
+// exclusive scan of the key counts, count a scratch of n_keys entries.
+inline void place_by_key(const int32_t* key, long n, const int32_t* start, int32_t* count,
+                         int n_keys, int32_t* out) {
+  ODEM_FOR(count)
+  for (int c = 0; c < n_keys; ++c) count[c] = 0;
+  ODEM_FOR(key, start, count, out)
+  for (long k = 0; k < n; ++k) {
+    const int c = key[k];
+    int m;
+    ODEM_ATOMIC_CAPTURE
+    m = count[c]++;
+    out[start[c] + m] = static_cast<int32_t>(k);
+  }
+}
+
 class CellSort {
  public:
   // Sorts particles into cells. Afterwards order()[k] is the old storage index of the particle
@@ -79,16 +96,7 @@ class CellSort {
       count[c] += 1;
     }
     scan_(count, start, bins);
-    ODEM_FOR(count)
-    for (int c = 0; c < bins; ++c) count[c] = 0;
-    ODEM_FOR(cell, count, start, order)
-    for (int i = 0; i < n; ++i) {
-      const int c = cell[i];
-      int slot;
-      ODEM_ATOMIC_CAPTURE
-      slot = count[c]++;
-      order[start[c] + slot] = i;
-    }
+    place_by_key(cell, n, start, count, bins, order);
     // Deterministic order inside each cell: insertion sort by global id (cells hold few grains).
     const int64_t* gid = p.gid;
     ODEM_FOR(start, order, gid)

@@ -1,7 +1,11 @@
 // Verlet neighbour list with skin, half (each pair once) and in CSR layout.
 //
 // A pair (i, j) is listed once, under the particle of lower global id ("owner"), when the centre
-// distance is below r_i + r_j + skin. The list is valid until some particle has moved more than
+// distance is below r_i + r_j + skin. The slots are stored in two regions: first the "near" slots
+// of every owner (pairs touching at the build), then the "far" ones (the others), each region in
+// owner order (start / far_start). In a dense bed most far pairs never touch before the next
+// build, so the contact history of the far region is hardly ever read or written: the near region
+// holds the history that every step uses, densely. The list is valid until some particle has moved more than
 // skin/2 since the build. Ownership by global id does not change when storage is re-sorted, so the
 // contact history of a pair (tangential and rolling springs, defined for the owner's side) is
 // carried over unchanged to the new list.
@@ -23,12 +27,23 @@
 namespace odem {
 
 struct NeighborView {
-  int32_t* start;      // n + 1: slots of owner i are start[i] .. start[i+1]
+  int32_t* start;      // n + 1: near slots of owner i are start[i] .. start[i+1]
+  int32_t* far_start;  // n + 1: far slots of owner i are far_start[i] .. far_start[i+1]
   int32_t* partner;    // storage index of the partner j of each slot
   int32_t* rev_start;  // n + 1: shares of partner j are at rev_start[j] .. rev_start[j+1]
   int32_t* rev_pos;    // where the share of each slot goes (ascending slot order per partner)
-  int32_t* owner;      // the owner i of each slot (start[i] <= s < start[i+1])
+  int32_t* owner;      // the owner i of each slot
 };
+
+ODEM_DEVICE_BEGIN
+// The slots of owner i are two ranges, near (region 0) then far (region 1):
+//   for (int r = 0; r < 2; ++r)
+//     for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) ...
+// (plain loops rather than a helper taking a lambda: GCC 12's nvptx compiler fails on those.)
+inline const int32_t* region_start(const NeighborView& nl, int region) {
+  return region ? nl.far_start : nl.start;
+}
+ODEM_DEVICE_END
 
 // History of a pair contact, one entry per slot. All zero while the pair does not touch.
 struct PairHistoryView {
@@ -73,49 +88,65 @@ class NeighborList {
              const int32_t* order, bool carry_history, DeviceArray<double>* spare) {
     const int n = p.n;
     count_.resize(n);
+    count_far_.resize(n);
     new_start_.resize(n + 1);
+    new_far_start_.resize(n + 1);
     int32_t* count = count_.data();
+    int32_t* count_far = count_far_.data();
     int32_t* start = new_start_.data();
+    int32_t* far_start = new_far_start_.data();
 
-    ODEM_FOR(p, grid, cell_start, count)
+    ODEM_FOR(p, grid, cell_start, count, count_far)
     for (int i = 0; i < n; ++i) {
-      int c = 0;
-      for_each_candidate(grid, cell_start, p, skin, i, [&](int) { ++c; });
-      count[i] = c;
+      int near = 0, far = 0;
+      for_each_candidate(grid, cell_start, p, skin, i, [&](int, bool touching) {
+        near += touching;
+        far += !touching;
+      });
+      count[i] = near;
+      count_far[i] = far;
     }
     scan_(count, start, n);
-    const int32_t pairs = read_from_device(start + n);
+    scan_(count_far, far_start, n);
+    const int32_t near_pairs = read_from_device(start + n);
+    ODEM_FOR(far_start)
+    for (int i = 0; i <= n; ++i) far_start[i] += near_pairs;
+    const int32_t pairs = read_from_device(far_start + n);
     new_partner_.resize(pairs);
     int32_t* partner = new_partner_.data();
-    ODEM_FOR(p, grid, cell_start, start, partner)
+    ODEM_FOR(p, grid, cell_start, start, far_start, partner)
     for (int i = 0; i < n; ++i) {
-      int s = start[i];
-      for_each_candidate(grid, cell_start, p, skin, i, [&](int j) { partner[s++] = j; });
+      int s = start[i], sf = far_start[i];
+      for_each_candidate(grid, cell_start, p, skin, i, [&](int j, bool touching) {
+        partner[touching ? s++ : sf++] = j;
+      });
     }
+    const NeighborView nv{start, far_start, partner, nullptr, nullptr, nullptr};
 
     for (int k = 0; k < PairHistory::kFields; ++k) spare[k].resize(pairs);
     PairHistoryView nh = PairHistory::view_of(spare);
     if (carry_history && pairs_ > 0) {
       PairHistoryView oh = history_.view();
-      const int32_t* old_start = start_.data();
-      const int32_t* old_partner = partner_.data();
-      ODEM_FOR(start, partner, old_start, old_partner, order, nh, oh)
+      const NeighborView ov = view();
+      ODEM_FOR(nv, ov, order, nh, oh)
       for (int i = 0; i < n; ++i) {
         const int oi = order[i];
-        for (int s = start[i]; s < start[i + 1]; ++s) {
-          const int oj = order[partner[s]];
-          int found = -1;
-          for (int k = old_start[oi]; k < old_start[oi + 1]; ++k)
-            if (old_partner[k] == oj) { found = k; break; }
-          if (found >= 0) {
-            nh.shear_x[s] = oh.shear_x[found]; nh.shear_y[s] = oh.shear_y[found];
-            nh.shear_z[s] = oh.shear_z[found]; nh.roll_x[s] = oh.roll_x[found];
-            nh.roll_y[s] = oh.roll_y[found]; nh.roll_z[s] = oh.roll_z[found];
-          } else {
-            nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
-            nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
+        for (int r = 0; r < 2; ++r)
+          for (int s = region_start(nv, r)[i]; s < region_start(nv, r)[i + 1]; ++s) {
+            const int oj = order[nv.partner[s]];
+            int found = -1;
+            for (int ro = 0; ro < 2; ++ro)
+              for (int k = region_start(ov, ro)[oi]; k < region_start(ov, ro)[oi + 1]; ++k)
+                if (ov.partner[k] == oj) found = k;
+            if (found >= 0) {
+              nh.shear_x[s] = oh.shear_x[found]; nh.shear_y[s] = oh.shear_y[found];
+              nh.shear_z[s] = oh.shear_z[found]; nh.roll_x[s] = oh.roll_x[found];
+              nh.roll_y[s] = oh.roll_y[found]; nh.roll_z[s] = oh.roll_z[found];
+            } else {
+              nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
+              nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
+            }
           }
-        }
       }
     } else {
       ODEM_FOR(nh)
@@ -125,6 +156,7 @@ class NeighborList {
       }
     }
     start_.swap(new_start_);
+    far_start_.swap(new_far_start_);
     partner_.swap(new_partner_);
     history_.swap(spare);
     pairs_ = pairs;
@@ -133,26 +165,38 @@ class NeighborList {
   }
 
   NeighborView view() {
-    return {start_.data(), partner_.data(), rev_start_.data(), rev_pos_.data(), owner_.data()};
+    return {start_.data(),     far_start_.data(), partner_.data(),
+            rev_start_.data(), rev_pos_.data(),   owner_.data()};
   }
   PairHistory& history() { return history_; }
   // The list and its history (checkpoints); adopt_sizes() after they were replaced rebuilds the
-  // reverse list and the slot owners, which follow from them.
+  // reverse list and the slot owners, which follow from them. A checkpoint from before the far
+  // region (no far_start) holds every slot in the near region: with_far = false.
   template <class F>
   void for_each_array(F&& f) {
     f("neighbors.start", start_);
+    f("neighbors.far_start", far_start_);
     f("neighbors.partner", partner_);
     history_.for_each_array("neighbors.history.", f);
   }
-  void adopt_sizes() {
+  void adopt_sizes(bool with_far) {
     pairs_ = static_cast<long>(partner_.size());
-    build_reverse(static_cast<int>(start_.size()) - 1);
+    const int n = static_cast<int>(start_.size()) - 1;
+    if (!with_far) {
+      far_start_.resize(n + 1);
+      int32_t* far_start = far_start_.data();
+      const int32_t pairs = static_cast<int32_t>(pairs_);
+      ODEM_FOR(far_start)
+      for (int i = 0; i <= n; ++i) far_start[i] = pairs;
+    }
+    build_reverse(n);
   }
   long pairs() const { return pairs_; }
   std::size_t bytes() const {
     return start_.bytes() + partner_.bytes() + rev_start_.bytes() + rev_pos_.bytes() +
            owner_.bytes() + history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes() +
-           rev_count_.bytes() + scan_.bytes();
+           rev_count_.bytes() + scan_.bytes() + far_start_.bytes() + new_far_start_.bytes() +
+           count_far_.bytes();
   }
 
  private:
@@ -174,8 +218,9 @@ class NeighborList {
         for (int j = cell_start[row + x0]; j < cell_start[row + x1 + 1]; ++j) {
           if (p.gid[j] <= gi) continue;
           const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
-          const double cut = ri + p.radius[j] + skin;
-          if (dx * dx + dy * dy + dz * dz < cut * cut) f(j);
+          const double radsum = ri + p.radius[j], cut = radsum + skin;
+          const double rsq = dx * dx + dy * dy + dz * dz;
+          if (rsq < cut * cut) f(j, rsq < radsum * radsum);
         }
       }
     }
@@ -185,10 +230,11 @@ class NeighborList {
   void build_reverse(int n) {
     owner_.resize(pairs_);
     int32_t* owner = owner_.data();
-    const int32_t* start_of = start_.data();
-    ODEM_FOR(start_of, owner)
+    const NeighborView nv = view();
+    ODEM_FOR(nv, owner)
     for (int i = 0; i < n; ++i)
-      for (int s = start_of[i]; s < start_of[i + 1]; ++s) owner[s] = i;
+      for (int r = 0; r < 2; ++r)
+        for (int s = region_start(nv, r)[i]; s < region_start(nv, r)[i + 1]; ++s) owner[s] = i;
     rev_count_.resize(n);
     rev_start_.resize(n + 1);
     rev_pos_.resize(pairs_);
@@ -197,7 +243,6 @@ class NeighborList {
     int32_t* rs = rev_start_.data();
     int32_t* slot = new_partner_.data();
     int32_t* pos = rev_pos_.data();
-    const int32_t* start = start_.data();
     const int32_t* partner = partner_.data();
     const long pairs = pairs_;
     ODEM_FOR(rc)
@@ -208,18 +253,7 @@ class NeighborList {
       rc[partner[s]] += 1;
     }
     scan_(rc, rs, n);
-    ODEM_FOR(rc)
-    for (int j = 0; j < n; ++j) rc[j] = 0;
-    ODEM_FOR(start, partner, rc, rs, slot)
-    for (int i = 0; i < n; ++i) {
-      for (int s = start[i]; s < start[i + 1]; ++s) {
-        const int j = partner[s];
-        int k;
-        ODEM_ATOMIC_CAPTURE
-        k = rc[j]++;
-        slot[rs[j] + k] = s;
-      }
-    }
+    place_by_key(partner, pairs, rs, rc, n, slot);
     // Ascending slot order per particle, so force sums have a fixed order.
     ODEM_FOR(rs, slot)
     for (int j = 0; j < n; ++j) {
@@ -238,8 +272,8 @@ class NeighborList {
       for (int k = rs[j]; k < rs[j + 1]; ++k) pos[slot[k]] = k;
   }
 
-  DeviceArray<int32_t> start_, partner_, rev_start_, rev_pos_, owner_, rev_count_;
-  DeviceArray<int32_t> count_, new_start_, new_partner_;
+  DeviceArray<int32_t> start_, far_start_, partner_, rev_start_, rev_pos_, owner_, rev_count_;
+  DeviceArray<int32_t> count_, count_far_, new_start_, new_far_start_, new_partner_;
   PairHistory history_;
   ExclusiveScan scan_;
   long pairs_ = 0;

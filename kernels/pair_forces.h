@@ -18,7 +18,8 @@
 //   CPU build      per block of owners, the touching slots are first gathered into a small batch,
 //                  then the batch is computed in one `simd` loop (AVX lanes instead of a chain of
 //                  dependent square roots and divisions per contact, no branch on "in contact").
-// Both sum each owner's forces in slot order: the results agree bitwise.
+// Both sum each owner's forces in the same order (near slots, then far slots, each in slot
+// order): the results agree bitwise.
 #pragma once
 #include <cstdint>
 
@@ -133,11 +134,12 @@ ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView n
   out[3][c] = pc.t_i.x; out[4][c] = pc.t_i.y; out[5][c] = pc.t_i.z;
 }
 
-// CPU: the owners i0 .. i1 (one block), their slots in windows of kPairBatch: (1) the overlap
+// CPU: the owners i0 .. i1 (one block), their near slots then their far slots (each a contiguous
+// range for the block, kernels/neighbor_list.h) in windows of kPairBatch: (1) the overlap
 // test of every slot of the window in a simd loop, (2) the touching slots gathered in order
 // (contacts that just ended cleared), (3) their forces in a simd loop, (4) the owners' shares
-// added in slot order. The step is bound by memory latency: (2) prefetches the window's history
-// and the touching slots' partner shares (measured: pair kernel ~1.4x faster on the 50k bed).
+// added in slot order. The step is bound by memory latency: (2) prefetches the history of a
+// window of near slots and the touching slots' partner shares (measured: pair kernel ~1.4x faster on the 50k bed).
 // Views by value: locals that the byte stores to `touching` cannot alias.
 template <RollingModel Rolling, bool HasBonds>
 void pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
@@ -148,40 +150,43 @@ void pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
   double out[6][kPairBatch];
   int32_t batch[kPairBatch];
   uint8_t overlaps[kPairBatch];
-  for (int w0 = nl.start[i0]; w0 < nl.start[i1]; w0 += kPairBatch) {
-    const int m = nl.start[i1] - w0 < kPairBatch ? nl.start[i1] - w0 : kPairBatch;
+  for (int r = 0; r < 2; ++r) {  // the block's near slots, then its far slots
+    const int end = region_start(nl, r)[i1];
+    for (int w0 = region_start(nl, r)[i0]; w0 < end; w0 += kPairBatch) {
+      const int m = end - w0 < kPairBatch ? end - w0 : kPairBatch;
 #pragma omp simd
-    for (int k = 0; k < m; ++k) {
-      const int i = nl.owner[w0 + k], j = nl.partner[w0 + k];
-      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[i] + p.radius[j]);
-    }
-    int count = 0;
-    for (int k = 0; k < m; k += 8) {
-      const int s = w0 + k;
-      __builtin_prefetch(h.shear_x + s, 1); __builtin_prefetch(h.shear_y + s, 1);
-      __builtin_prefetch(h.shear_z + s, 1); __builtin_prefetch(h.roll_x + s, 1);
-      __builtin_prefetch(h.roll_y + s, 1); __builtin_prefetch(h.roll_z + s, 1);
-    }
-    for (int k = 0; k < m; ++k) {
-      const int s = w0 + k;
-      const uint8_t touch = overlaps[k] & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
-      if (share.touching[s] > touch) end_pair_contact(s, nl, h, share);  // contact just ended
-      share.touching[s] = touch;
-      if (touch) {
-        const int q = nl.rev_pos[s];
-        __builtin_prefetch(share.fx + q, 1); __builtin_prefetch(share.fy + q, 1);
-        __builtin_prefetch(share.fz + q, 1); __builtin_prefetch(share.tx + q, 1);
-        __builtin_prefetch(share.ty + q, 1); __builtin_prefetch(share.tz + q, 1);
+      for (int k = 0; k < m; ++k) {
+        const int i = nl.owner[w0 + k], j = nl.partner[w0 + k];
+        const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+        overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[i] + p.radius[j]);
       }
-      batch[count] = s;  // kept only if touching
-      count += touch;
-    }
+      int count = 0;
+      for (int k = 0; k < m && r == 0; k += 8) {  // near slots mostly touch: all their history
+        const int s = w0 + k;
+        __builtin_prefetch(h.shear_x + s, 1); __builtin_prefetch(h.shear_y + s, 1);
+        __builtin_prefetch(h.shear_z + s, 1); __builtin_prefetch(h.roll_x + s, 1);
+        __builtin_prefetch(h.roll_y + s, 1); __builtin_prefetch(h.roll_z + s, 1);
+      }
+      for (int k = 0; k < m; ++k) {
+        const int s = w0 + k;
+        const uint8_t touch = overlaps[k] & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
+        if (share.touching[s] > touch) end_pair_contact(s, nl, h, share);  // contact just ended
+        share.touching[s] = touch;
+        if (touch) {
+          const int q = nl.rev_pos[s];
+          __builtin_prefetch(share.fx + q, 1); __builtin_prefetch(share.fy + q, 1);
+          __builtin_prefetch(share.fz + q, 1); __builtin_prefetch(share.tx + q, 1);
+          __builtin_prefetch(share.ty + q, 1); __builtin_prefetch(share.tz + q, 1);
+        }
+        batch[count] = s;  // kept only if touching
+        count += touch;
+      }
 #pragma omp simd
-    for (int c = 0; c < count; ++c)
-      batch_contact<Rolling>(p, nl, h, share, params, n_materials, dt, batch[c], c, out);
-    for (int c = 0; c < count; ++c)
-      for (int k = 0; k < 6; ++k) acc[k][nl.owner[batch[c]] - i0] += out[k][c];
+      for (int c = 0; c < count; ++c)
+        batch_contact<Rolling>(p, nl, h, share, params, n_materials, dt, batch[c], c, out);
+      for (int c = 0; c < count; ++c)
+        for (int k = 0; k < 6; ++k) acc[k][nl.owner[batch[c]] - i0] += out[k][c];
+    }
   }
   for (int i = i0; i < i1; ++i) {
     store3(p.fx, p.fy, p.fz, i, Vec3{acc[0][i - i0], acc[1][i - i0], acc[2][i - i0]});
@@ -201,25 +206,26 @@ void compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
     const Vec3 xi = load3(p.x, p.y, p.z, i);
     const double ri = p.radius[i];
     Vec3 f_i{0.0, 0.0, 0.0}, t_i{0.0, 0.0, 0.0};
-    for (int s = nl.start[i]; s < nl.start[i + 1]; ++s) {
-      const int j = nl.partner[s];
-      const Vec3 d = xi - load3(p.x, p.y, p.z, j);
-      const double rsq = dot(d, d);
-      if (!pair_overlaps(rsq, ri + p.radius[j]) ||
-          held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
-        if (share.touching[s]) {  // contact just ended
-          share.touching[s] = 0;
-          end_pair_contact(s, nl, h, share);
+    for (int r = 0; r < 2; ++r)
+      for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
+        const int j = nl.partner[s];
+        const Vec3 d = xi - load3(p.x, p.y, p.z, j);
+        const double rsq = dot(d, d);
+        if (!pair_overlaps(rsq, ri + p.radius[j]) ||
+            held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
+          if (share.touching[s]) {  // contact just ended
+            share.touching[s] = 0;
+            end_pair_contact(s, nl, h, share);
+          }
+          continue;
         }
-        continue;
+        const PairContactResult pc =
+            pair_contact_force<Rolling>(p, i, j, s, d, rsq, h, params, n_materials, dt);
+        store_partner_share(share, nl.rev_pos[s], pc.f, pc.t_j);
+        share.touching[s] = 1;
+        f_i += pc.f;
+        t_i += pc.t_i;
       }
-      const PairContactResult pc =
-          pair_contact_force<Rolling>(p, i, j, s, d, rsq, h, params, n_materials, dt);
-      store_partner_share(share, nl.rev_pos[s], pc.f, pc.t_j);
-      share.touching[s] = 1;
-      f_i += pc.f;
-      t_i += pc.t_i;
-    }
     store3(p.fx, p.fy, p.fz, i, f_i);
     store3(p.tx, p.ty, p.tz, i, t_i);
   }

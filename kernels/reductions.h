@@ -66,12 +66,13 @@ inline void for_each_overlap(const ParticleView& p, const NeighborView& nl, cons
                              int n_walls, int i, Visit&& visit) {
   const Vec3 xi = load3(p.x, p.y, p.z, i);
   const double ri = p.radius[i];
-  for (int s = nl.start[i]; s < nl.start[i + 1]; ++s) {
-    const int j = nl.partner[s];
-    const double rj = p.radius[j];
-    const double overlap = ri + rj - norm(xi - load3(p.x, p.y, p.z, j));
-    if (overlap > 0.0) visit(overlap / (ri < rj ? ri : rj), j);
-  }
+  for (int r = 0; r < 2; ++r)
+    for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
+      const int j = nl.partner[s];
+      const double rj = p.radius[j];
+      const double overlap = ri + rj - norm(xi - load3(p.x, p.y, p.z, j));
+      if (overlap > 0.0) visit(overlap / (ri < rj ? ri : rj), j);
+    }
   for (int w = 0; w < n_walls; ++w) {
     double distance;
     Vec3 normal;
@@ -212,15 +213,17 @@ inline MechanicalEnergy particle_and_contact_energy(
     const Vec3 xi = load3(p.x, p.y, p.z, i);
     const double ri = p.radius[i];
     const int row = p.material[i] * n_materials;
-    for (int s = nl.start[i]; s < nl.start[i + 1]; ++s) {
-      if (!touching[s]) continue;
-      const int j = nl.partner[s];
-      const double rj = p.radius[j];
-      const double overlap = ri + rj - norm(xi - load3(p.x, p.y, p.z, j));
-      if (overlap <= 0.0) continue;
-      eu += contact_elastic_energy(overlap, ri * rj / (ri + rj), params[row + p.material[j]],
-                                   Vec3{h.shear_x[s], h.shear_y[s], h.shear_z[s]},
-                                   Vec3{h.roll_x[s], h.roll_y[s], h.roll_z[s]});
+    for (int r = 0; r < 2; ++r) {
+      for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
+        if (!touching[s]) continue;
+        const int j = nl.partner[s];
+        const double rj = p.radius[j];
+        const double overlap = ri + rj - norm(xi - load3(p.x, p.y, p.z, j));
+        if (overlap <= 0.0) continue;
+        eu += contact_elastic_energy(overlap, ri * rj / (ri + rj), params[row + p.material[j]],
+                                     Vec3{h.shear_x[s], h.shear_y[s], h.shear_z[s]},
+                                     Vec3{h.roll_x[s], h.roll_y[s], h.roll_z[s]});
+      }
     }
     for (int k = wl.start[i]; k < wl.start[i + 1]; ++k) {
       const Wall& wall = walls[wl.wall[k]];
