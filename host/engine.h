@@ -81,7 +81,6 @@ class PartnerShares {
   DeviceArray<uint8_t> touching_;
 };
 
-
 inline double largest_radius(const ParticleSpec& p) {
   double r = 0.0;
   for (double x : p.radius) r = std::max(r, x);
@@ -390,8 +389,8 @@ struct Engine {
   }
 
   // Rebuild, part 1: the particle guards, the counting sort by cell and the reorder of every
-  // per-particle array; particles outside the domain are dropped
-  // (outside_domain = "delete"). Returns how many were dropped.
+  // per-particle array; particles outside the domain are dropped (outside_domain = "delete").
+  // Returns how many were dropped.
   long sort_and_reorder() {
     const long outside = check_particles();
     const DomainBox box = domain();
@@ -404,8 +403,8 @@ struct Engine {
   }
 
   // Rebuild, part 2: the Verlet lists of particles and walls with the contact history carried
-  // over (from the storage order before the sort), the partner-share slots, the index by global id and the bond of each
-  // slot; the reference positions of the skin check.
+  // over (from the storage order before the sort), the partner-share slots, the index by global
+  // id and the bond of each slot; the reference positions of the skin check.
   void build_lists(bool carry_history, long removed_now = 0) {
     const long pairs = neighbors.build(grid, sorter.cell_start(), particles.view(), skin,
                                        sorter.order(), carry_history, shares.forces());
@@ -450,14 +449,14 @@ struct Engine {
 
   long bond_forces(double dt) { return compute_bond_forces(particles.view(), bonds.view(), bond_params, dt, step); }
 
-  // dt_drift > 0: the next step's first half-kick and drift too; returns their largest squared
-  // displacement (kernels/force_assembly.h).
   template <RollingModel R>
   void wall_forces(double dt) {
     compute_wall_forces<R>(particles.view(), walls.data(), wall_list.view(), wall_list.entries(),
                            params.data(), n_materials, dt);
   }
 
+  // dt_drift > 0: the next step's first half-kick and drift too; returns their largest squared
+  // displacement (kernels/force_assembly.h).
   template <bool HasWalls, bool HasBonds>
   double assemble(double dt_kick, double dt_drift = 0.0) {
     return assemble_forces_and_kick<HasWalls, HasBonds>(

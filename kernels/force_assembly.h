@@ -72,8 +72,8 @@ ODEM_DEVICE_END
 #if !defined(ODEM_OFFLOAD_DEVICE)
 constexpr int kAssemblyBlock = 1024;  // particles per block on the CPU
 
-// CPU: particles i0 .. i1. A function of its own so that the views are locals, which the byte
-// stores to the wall flags cannot alias (in the parallel loop's body they would be reloaded).
+// CPU: particles i0 .. i1. A function of its own so that the views are locals (in the parallel
+// loop's body their pointers would be reloaded after every store).
 template <bool HasWalls, bool HasBonds>
 double assemble_block(const ParticleView p, const NeighborView nl, const PartnerShareView share,
                       const BondView bonds, const BondsOfParticle bonds_of, const WallListView wl,

@@ -1,12 +1,12 @@
 // Verlet neighbour list with skin, half (each pair once) and in CSR layout.
 //
 // A pair (i, j) is listed once, under the particle of lower global id ("owner"), when the centre
-// distance is below r_i + r_j + skin. The slots are stored in two regions: first the "near" slots
-// of every owner (pairs touching at the build), then the "far" ones (the others), each region in
-// owner order (start / far_start). In a dense bed most far pairs never touch before the next
-// build, so the contact history of the far region is hardly ever read or written: the near region
-// holds the history that every step uses, densely. The list is valid until some particle has moved more than
-// skin/2 since the build. Ownership by global id does not change when storage is re-sorted, so the
+// distance is below r_i + r_j + skin. The list is valid until some particle has moved more than
+// skin/2 since the build. The slots are stored in two regions: first the "near" slots of every
+// owner (pairs touching at the build), then the "far" ones (the others), each region in owner
+// order (start / far_start). In a dense bed most far pairs never touch before the next build, so
+// the history of the far region is hardly ever read or written: the near region holds the
+// history that every step uses, densely. Ownership by global id does not change when storage is re-sorted, so the
 // contact history of a pair (tangential and rolling springs, defined for the owner's side) is
 // carried over unchanged to the new list.
 //
@@ -36,6 +36,9 @@ struct NeighborView {
 };
 
 ODEM_DEVICE_BEGIN
+// Whether a pair overlaps: centre distance^2 rsq below (r_i + r_j)^2.
+inline bool pair_overlaps(double rsq, double radsum) { return rsq < radsum * radsum; }
+
 // The slots of owner i are two ranges, near (region 0) then far (region 1):
 //   for (int r = 0; r < 2; ++r)
 //     for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) ...
@@ -220,7 +223,7 @@ class NeighborList {
           const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
           const double radsum = ri + p.radius[j], cut = radsum + skin;
           const double rsq = dx * dx + dy * dy + dz * dz;
-          if (rsq < cut * cut) f(j, rsq < radsum * radsum);
+          if (rsq < cut * cut) f(j, pair_overlaps(rsq, radsum));
         }
       }
     }

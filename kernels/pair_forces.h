@@ -41,10 +41,7 @@ struct PartnerShareView {
 
 ODEM_DEVICE_BEGIN
 
-// Whether a pair overlaps (centre distance^2 rsq below (r_i + r_j)^2) ...
-inline bool pair_overlaps(double rsq, double radsum) { return rsq < radsum * radsum; }
-
-// ... and whether an intact bond holds slot s instead (no contact force then).
+// Whether an intact bond holds slot s (no contact force then, though the pair overlaps).
 template <bool HasBonds>
 inline bool held_by_bond(int s, const int32_t* bond_of_slot, const uint8_t* bond_broken) {
   if constexpr (HasBonds) return bond_of_slot[s] >= 0 && !bond_broken[bond_of_slot[s]];

@@ -41,8 +41,8 @@ inline bool wall_distance(const Wall& w, Vec3 x, double& distance, Vec3& normal)
 // wall neighbour list's test (kernels/wall_list.h, margin = the skin). Conservative: a plane is
 // kept while its signed distance from x is below r + margin (it changes by at most |x' - x|); so
 // is a cylinder (its radial distance R - rho changes by at most |x' - x| too), and its z range is
-// widened by the margin. The cylinder test needs no square root: rho^2 well below (R - r - margin)^2 (the
-// factor leaves the borderline cases in the list).
+// widened by the margin. The cylinder test needs no square root: rho^2 well below
+// (R - r - margin)^2 (the factor leaves the borderline cases in the list).
 inline bool wall_within_reach(const Wall& w, Vec3 x, double r, double margin) {
   if (w.type == kWallPlane) return dot(x - w.point, w.normal) < r + margin;
   if (x.z < w.z_min - margin || x.z > w.z_max + margin) return false;

@@ -1,9 +1,9 @@
 // Corrupted and truncated input files through the command line: a particle file (.h5 snapshot)
-// or a checkpoint that was cut short, overwritten with random bytes, or carries a newer format
-// version, and a case file of random bytes, each end `odem run` with exit code 2 (bad input,
-// cases/README.md) and a message that names the file and what is wrong with it. (Damaged
-// snapshots read through the API: tests/test_unit_output.cpp; a checkpoint of another case:
-// tests/test_unit_checkpoint.cpp.)
+// or a checkpoint that was cut short, overwritten with random bytes, lost its wall history or
+// carries a newer format version, and a case file of random bytes, each end `odem run` with exit
+// code 2 (bad input, cases/README.md) and a message that names the file and what is wrong with
+// it. (Damaged snapshots read through the API: tests/test_unit_output.cpp; a checkpoint of
+// another case: tests/test_unit_checkpoint.cpp.)
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -181,6 +181,18 @@ TEST_F(CorruptInput, CheckpointOfANewerFormatVersion) {
   H5Fclose(file);
   expect_input_error(odem_run("case.toml", {"--resume"}),
                      {"checkpoint " + path("out/checkpoint.h5") + ": unsupported version 2"});
+}
+
+// A checkpoint that lost its wall contact history (neither the wall list nor the dense history
+// of the earlier format) is refused with a message naming what is missing.
+TEST_F(CorruptInput, CheckpointWithoutWallHistory) {
+  make_checkpoint();
+  const hid_t file = H5Fopen(path("out/checkpoint.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  ASSERT_GE(H5Ldelete(file, "state/walls.list.start", H5P_DEFAULT), 0);
+  H5Fclose(file);
+  expect_input_error(odem_run("case.toml", {"--resume"}),
+                     {"checkpoint " + path("out/checkpoint.h5") + " has no wall contact history"});
 }
 
 // A snapshot is not a checkpoint.
