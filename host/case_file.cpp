@@ -361,7 +361,7 @@ int material_reference(const Value& v, const SimulationConfig& config) {
 
 void read_simulation(const Table& root, SimulationConfig& config) {
   const Table sim =
-      root.table("simulation", {"dt", "end_time", "steps", "gravity", "skin", "strict",
+      root.table("simulation", {"dt", "end_time", "steps", "gravity", "skin", "contact_pool", "strict",
                                 "stop_kinetic_energy", "stop_after", "max_overlap",
                                 "guard_every", "max_energy_growth", "outside_domain"});
   config.dt = sim.get("dt").number(kPositive);
@@ -377,6 +377,7 @@ void read_simulation(const Table& root, SimulationConfig& config) {
                    format_number(config.dt) + "; at most 2^53");
   if (const auto g = sim.find("gravity")) config.gravity = g->vec3();
   config.skin = sim.number_or("skin", 0.0, kNonNegative);
+  config.contact_pool = sim.number_or("contact_pool", config.contact_pool, kNonNegative);
   if (const auto s = sim.find("strict")) config.strict = s->boolean();
   config.stop_kinetic_energy = sim.number_or("stop_kinetic_energy", 0.0, kNonNegative);
   config.stop_after = sim.number_or("stop_after", 0.0, kNonNegative);

@@ -128,6 +128,10 @@ struct SimulationConfig {
   Vec3 domain_min{0, 0, 0}, domain_max{0, 0, 0};
   RollingModel rolling = RollingModel::none;
   double skin = 0.0;            // m; 0 = 0.1 * largest diameter
+  // Contact storage reserved at a neighbour build for the pairs not touching then that start to
+  // touch before the next one, as a fraction of the pairs touching at the build; it grows when
+  // full (kernels/neighbor_list.h). Changes no result.
+  double contact_pool = 0.125;
   bool strict = false;          // dt warnings become errors
   // Stop early once the kinetic energy is below stop_kinetic_energy (J), checked every
   // output.track_every steps after stop_after seconds; 0 = run to the end.

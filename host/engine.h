@@ -36,23 +36,29 @@ namespace engine_detail {
 
 constexpr int kMaxCells = 1 << 28;
 
-// Partner shares of the pair forces, one entry per neighbour slot (kernels/pair_forces.h).
+// Partner shares of the pair forces and the contact flags, one entry per contact of the neighbour
+// list (kernels/neighbor_list.h, kernels/pair_forces.h).
 class PartnerShares {
  public:
-  void resize(long slots) {
-    for (auto& a : f_) a.resize(slots);
-    touching_.resize(slots);
-    // After a rebuild every slot counts as possibly touching: the pair kernel then clears the
-    // slots not in contact (their history, already zero, and their shares) on its first pass.
+  // After a rebuild every near slot counts as possibly touching: the pair kernel then clears
+  // the slots not in contact (their history, already zero, and their shares) on its first pass.
+  // The pool's contacts start cleared.
+  void resize(long near, long contacts) {
+    for (auto& a : f_) a.resize(contacts);
+    touching_.resize(contacts);
     uint8_t* t = touching_.data();
     ODEM_FOR(t)
-    for (long s = 0; s < slots; ++s) t[s] = 1;
+    for (long c = 0; c < contacts; ++c) t[c] = c < near;
+    const PartnerShareView v = view();
+    ODEM_FOR(v)
+    for (long c = near; c < contacts; ++c) v.fx[c] = v.fy[c] = v.fz[c] = v.tx[c] = v.ty[c] = v.tz[c] = 0.0;
   }
   PartnerShareView view() {
     return {f_[0].data(), f_[1].data(), f_[2].data(), f_[3].data(),
             f_[4].data(), f_[5].data(), touching_.data()};
   }
   const uint8_t* touching() const { return touching_.data(); }
+  DeviceArray<uint8_t>& touching_array() { return touching_; }
   // The six force and torque arrays: free between a force pass and the next rebuild, the
   // neighbour list builds the carried-over history in them (NeighborList::build).
   DeviceArray<double>* forces() { return f_; }
@@ -62,12 +68,12 @@ class PartnerShares {
   void for_each_array(F&& f) {
     f("shares.touching", touching_);
   }
-  void zero_forces(long slots) {
+  void zero_forces(long contacts) {
     for (auto& a : f_) {
-      a.resize(slots);
+      a.resize(contacts);
       double* v = a.data();
       ODEM_FOR(v)
-      for (long s = 0; s < slots; ++s) v[s] = 0.0;
+      for (long c = 0; c < contacts; ++c) v[c] = 0.0;
     }
   }
   std::size_t bytes() const {
@@ -341,7 +347,7 @@ struct Engine {
 
   double total_energy() {
     const MechanicalEnergy e = particle_and_contact_energy(
-        particles.view(), neighbors.view(), neighbors.history().view(), shares.touching(),
+        particles.view(), neighbors.view(), neighbors.history().view(), shares.view().touching,
         walls.data(), wall_list.view(), params.data(),
         n_materials, cfg.gravity, lowest_corner_potential());
     const double bond_energy = has_bonds() ? bond_elastic_energy(particles.view(), bonds.view()) : 0.0;
@@ -407,10 +413,11 @@ struct Engine {
   // id and the bond of each slot; the reference positions of the skin check.
   void build_lists(bool carry_history, long removed_now = 0) {
     const long pairs = neighbors.build(grid, sorter.cell_start(), particles.view(), skin,
-                                       sorter.order(), carry_history, shares.forces());
+                                       sorter.order(), carry_history, shares.forces(),
+                                       cfg.contact_pool);
     wall_list.build(particles.view(), walls.data(), static_cast<int>(walls.size()), skin,
                     sorter.order(), carry_history);
-    shares.resize(pairs);
+    shares.resize(neighbors.near_pairs(), neighbors.contacts());
     index_particles_by_gid(particles.view(), index_of_gid.data());
     if (has_bonds()) {
       refresh_bond_ends(bonds.view(), index_of_gid.data());
@@ -440,11 +447,19 @@ struct Engine {
 
   // The forces of a step, phase by phase. dt advances the contact and bond springs (0 at
   // start-up: forces only); assemble() kicks by dt_kick (0: forces only).
+  // The far pairs that start to touch get their contacts after the kernel (kernels/neighbor_list.h).
   template <RollingModel R, bool HasBonds>
   void pair_forces(double dt) {
-    compute_pair_forces<R, HasBonds>(particles.view(), neighbors.view(), neighbors.history().view(),
-                                     shares.view(), params.data(), n_materials,
-                                     bond_of_slot.data(), bonds.view().broken, dt);
+    const long wanted = compute_pair_forces<R, HasBonds>(
+        particles.view(), neighbors.view(), neighbors.history().view(), shares.view(),
+        params.data(), n_materials, bond_of_slot.data(), bonds.view().broken, neighbors.want(), dt);
+    if (wanted == 0) return;
+    const long pool = neighbors.pool();
+    neighbors.claim_far_contacts(wanted, shares.forces(), shares.touching_array());
+    counters.pool_growths += neighbors.pool() > pool;
+    start_far_contacts<R, HasBonds>(particles.view(), neighbors.view(), neighbors.history().view(),
+                                    shares.view(), params.data(), n_materials, bond_of_slot.data(),
+                                    bonds.view().broken, neighbors.want(), dt);
   }
 
   long bond_forces(double dt) { return compute_bond_forces(particles.view(), bonds.view(), bond_params, dt, step); }
@@ -531,6 +546,8 @@ struct Engine {
     });
     data.blobs["guards.energy"] = engine_detail::blob_of(std::vector<double>{energy_reference, energy_at_start});
     data.blobs["guards.removed"] = engine_detail::blob_of(removed);
+    data.blobs["counters.pool_growths"] =
+        engine_detail::blob_of(std::vector<int64_t>{counters.pool_growths});
     write_checkpoint_file(path, data);
   }
 
@@ -539,10 +556,12 @@ struct Engine {
     // no removed particles and the energy reference taken at the next check) and the far region
     // of the neighbour list, and replaced the dense wall history (every wall and particle) by the
     // wall list.
-    std::vector<std::string> names, optional = {"guards.energy", "guards.removed", "walls.touching"};
+    std::vector<std::string> names, optional = {"guards.energy", "guards.removed", "walls.touching",
+                                                 "counters.pool_growths"};
     for (int k = 0; k < 6; ++k) optional.push_back(engine_detail::kDenseWallHistory + std::to_string(k));
     for_each_state_array([&](const std::string& name, auto&) {
-      const bool later = name.rfind("walls.list.", 0) == 0 || name == "neighbors.far_start";
+      const bool later = name.rfind("walls.list.", 0) == 0 || name == "neighbors.far_start" ||
+                         name == "neighbors.far_contact";
       (later ? optional : names).push_back(name);
     });
     const CheckpointData data =
@@ -570,8 +589,10 @@ struct Engine {
     particles.adopt_sizes();
     if (dense_walls) adopt_dense_wall_history(data, path);
     else wall_list.adopt_sizes();
-    neighbors.adopt_sizes(/*with_far=*/data.blobs.count("neighbors.far_start") > 0);
-    shares.zero_forces(neighbors.pairs());
+    const bool with_far = data.blobs.count("neighbors.far_start") > 0;
+    if (with_far && !data.blobs.count("neighbors.far_contact")) adopt_slot_history(path);
+    neighbors.adopt_sizes(with_far);
+    shares.zero_forces(neighbors.contacts());
     if (data.blobs.count("guards.energy")) {
       const std::vector<double> energy =
           engine_detail::values_of<double>(data.blobs.at("guards.energy"), "guards.energy", path);
@@ -582,10 +603,29 @@ struct Engine {
     }
     if (data.blobs.count("guards.removed"))
       removed = engine_detail::values_of<RemovedParticle>(data.blobs.at("guards.removed"), "guards.removed", path);
+    if (data.blobs.count("counters.pool_growths")) {
+      const std::vector<int64_t> c = engine_detail::values_of<int64_t>(
+          data.blobs.at("counters.pool_growths"), "counters.pool_growths", path);
+      if (c.size() != 1)
+        throw InputError("checkpoint " + path + ": array 'counters.pool_growths' has a broken length");
+      counters.pool_growths = c[0];
+    }
     step = data.integers.at("step");
     counters.rebuilds = data.integers.at("rebuilds");
     counters.broken_bonds = data.integers.at("broken_bonds");
     counters.pairs = neighbors.pairs();
+  }
+
+  // A checkpoint from before the contact pool holds a history and a flag for every slot.
+  void adopt_slot_history(const std::string& path) {
+    const std::size_t pairs = neighbors.stored_slots();
+    for (int k = 0; k < PairHistory::kFields; ++k)
+      if (neighbors.history().field(k).size() != pairs)
+        throw InputError("checkpoint " + path + ": array 'neighbors.history." + std::to_string(k) +
+                         "' has a broken length");
+    if (shares.touching_array().size() != pairs)
+      throw InputError("checkpoint " + path + ": array 'shares.touching' has a broken length");
+    neighbors.adopt_slot_history(shares.touching_array(), cfg.contact_pool);
   }
 
   void adopt_dense_wall_history(const CheckpointData& data, const std::string& path) {

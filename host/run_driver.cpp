@@ -373,6 +373,8 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   const EnergyReport ke = sim.kinetic_energy();
   const RunCounters& k = sim.counters();
   const double n = static_cast<double>(config.particles.size());
+  nlohmann::json bytes_by_part = nlohmann::json::object();
+  for (const auto& [part, bytes] : sim.device_bytes_by_part()) bytes_by_part[part] = bytes / n;
   nlohmann::json summary = {
       {"case", config.case_name},
       {"case_file", config.case_file},
@@ -402,10 +404,12 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
         {"wall_contacts", sim.wall_contact_count()},
         {"neighbour_pairs", k.pairs},
         {"neighbour_rebuilds", k.rebuilds},
+        {"contact_pool_growths", k.pool_growths},
         {"bonds", sim.bond_count()},
         {"broken_bonds", k.broken_bonds}}},
       {"broken_bonds_percent", bonds_total > 0 ? 100.0 * k.broken_bonds / bonds_total : 0.0},
       {"device_bytes_per_particle", sim.device_bytes() / n},
+      {"device_bytes_per_particle_by_part", bytes_by_part},
       {"gravity", vec_json(config.gravity)},
       {"snapshots", snapshots.snapshots().size()},
   };

@@ -64,19 +64,29 @@ double Simulation::energy_reference() const { return engine_->energy_reference; 
 const std::vector<RemovedParticle>& Simulation::removed() const { return engine_->removed; }
 
 long Simulation::contact_count() const {
-  return count_nonzero(engine_->shares.touching(), engine_->neighbors.pairs());
+  return count_nonzero(engine_->shares.touching(), engine_->neighbors.contacts());
 }
 
 long Simulation::wall_contact_count() const {
   return count_nonzero(engine_->wall_list.touching(), engine_->wall_list.entries());
 }
 
-std::size_t Simulation::device_bytes() const {
+std::vector<std::pair<std::string, std::size_t>> Simulation::device_bytes_by_part() const {
   const Engine& s = *engine_;
-  return s.particles.bytes() + s.params.bytes() + s.walls.bytes() + s.wall_list.bytes() +
-         s.sorter.bytes() + s.permuter.bytes() + s.neighbors.bytes() + s.shares.bytes() +
-         s.index_of_gid.bytes() + s.bonds.bytes() + s.bond_of_slot.bytes() +
-         s.tracked_ids.bytes() + s.tracked_values.bytes();
+  return {{"particles", s.particles.bytes()},
+          {"neighbour_list", s.neighbors.bytes()},
+          {"partner_shares", s.shares.bytes()},
+          {"wall_list", s.wall_list.bytes()},
+          {"cell_sort", s.sorter.bytes() + s.permuter.bytes()},
+          {"bonds", s.bonds.bytes() + s.bond_of_slot.bytes()},
+          {"other", s.params.bytes() + s.walls.bytes() + s.index_of_gid.bytes() +
+                        s.tracked_ids.bytes() + s.tracked_values.bytes()}};
+}
+
+std::size_t Simulation::device_bytes() const {
+  std::size_t b = 0;
+  for (const auto& part : device_bytes_by_part()) b += part.second;
+  return b;
 }
 
 long Simulation::bond_count() const { return engine_->bonds.size(); }

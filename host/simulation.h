@@ -53,6 +53,7 @@ struct RemovedParticle {
 
 struct RunCounters {
   long rebuilds = 0;       // neighbour-list builds (the initial one included)
+  long pool_growths = 0;   // contact pool grown between builds (kernels/neighbor_list.h)
   long pairs = 0;          // neighbour pairs in the current list
   double build_seconds = 0.0;  // wall time spent in rebuilds
   double force_seconds = 0.0;  // wall time in pair forces
@@ -103,6 +104,8 @@ class Simulation {
   long bond_count() const;                // bonds at start (intact + broken)
   BondState download_bonds() const;       // in the order of config().bonds
   std::size_t device_bytes() const;       // memory held on the execution device
+  // The same, by part: (name, bytes), in a fixed order; device_bytes() is their sum.
+  std::vector<std::pair<std::string, std::size_t>> device_bytes_by_part() const;
 
   // The complete state (particles in storage order, neighbour list, contact and bond history,
   // step, the guards' energy reference and removed particles): a run continued from it is

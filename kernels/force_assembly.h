@@ -1,5 +1,6 @@
 // Completes the force and torque on each particle after the pair, bond and wall kernels: adds
-// the partner shares of its pairs (one contiguous range of the reverse list, fixed order), its
+// the partner shares of its pairs (its near slots: one contiguous range of the reverse list;
+// then its far slots that hold a contact; fixed order), its
 // bond shares (HasBonds), its wall contacts (HasWalls, kernels/wall_forces.h) and gravity, then
 // applies the second half-kick of velocity Verlet (kernels/integrator.h). dt_kick is the kick's
 // step (0 when only the forces are wanted, as at start-up).
@@ -38,6 +39,12 @@ ODEM_ALWAYS_INLINE double assemble_particle(const ParticleView p, const Neighbor
   for (int k = nl.rev_start[i]; k < nl.rev_start[i + 1]; ++k) {  // zero where not in contact
     f += Vec3{share.fx[k], share.fy[k], share.fz[k]};
     t += Vec3{share.tx[k], share.ty[k], share.tz[k]};
+  }
+  for (int k = nl.rev_far_start[i]; nl.has_far_share[i] && k < nl.rev_far_start[i + 1]; ++k) {
+    const int c = nl.rev_far_contact[k];
+    if (c < 0) continue;
+    f += Vec3{share.fx[c], share.fy[c], share.fz[c]};
+    t += Vec3{share.tx[c], share.ty[c], share.tz[c]};
   }
   if constexpr (HasBonds) {
     const int64_t g = p.gid[i];

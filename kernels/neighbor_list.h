@@ -4,20 +4,29 @@
 // distance is below r_i + r_j + skin. The list is valid until some particle has moved more than
 // skin/2 since the build. The slots are stored in two regions: first the "near" slots of every
 // owner (pairs touching at the build), then the "far" ones (the others), each region in owner
-// order (start / far_start). In a dense bed most far pairs never touch before the next build, so
-// the history of the far region is hardly ever read or written: the near region holds the
-// history that every step uses, densely. Ownership by global id does not change when storage is re-sorted, so the
-// contact history of a pair (tangential and rolling springs, defined for the owner's side) is
-// carried over unchanged to the new list.
+// order (start / far_start). Ownership by global id does not change when storage is re-sorted,
+// so the contact history of a pair (tangential and rolling springs, defined for the owner's
+// side) is carried over unchanged to the new list.
 //
-// The reverse list gives, for every particle, the slots where it is the partner, in ascending
-// slot order: the force kernel writes the partner's share of slot s at rev_pos[s], the position
-// of s in that list, so that a second pass sums each particle's shares from one contiguous range
-// rev_start[j] .. rev_start[j+1], in a fixed order. No atomics, and the result does not depend on
-// thread count or device.
+// Contact storage (history, "touching" flag, partner share) is held only where a contact can
+// be: every near slot s has contact c = s; a far slot has none until it starts to touch, when
+// claim_far_contacts() gives it one from a pool after the near contacts (c = near + 0, 1, ...,
+// in slot order, so the assignment is deterministic). In a dense bed most far pairs never touch
+// before the next build: the list holds a few bytes for each of them instead of a history and a
+// share. The pool starts at a fraction of the near slots (pool_capacity) and grows when full.
+//
+// The reverse lists give, for every particle, the slots where it is the partner, in ascending
+// slot order, one for each region: the force kernel writes the partner's share of near slot s
+// at rev_pos[s], its place in the near list, so that the assembly sums each particle's near
+// shares from one contiguous range rev_start[j] .. rev_start[j+1]; a far slot's share is at its
+// contact, which the far list names (rev_far_contact, -1 while none). No atomics, and the result
+// does not depend on thread count or device.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cell_sort.h"
 #include "device_array.h"
@@ -27,12 +36,18 @@
 namespace odem {
 
 struct NeighborView {
-  int32_t* start;      // n + 1: near slots of owner i are start[i] .. start[i+1]
-  int32_t* far_start;  // n + 1: far slots of owner i are far_start[i] .. far_start[i+1]
-  int32_t* partner;    // storage index of the partner j of each slot
-  int32_t* rev_start;  // n + 1: shares of partner j are at rev_start[j] .. rev_start[j+1]
-  int32_t* rev_pos;    // where the share of each slot goes (ascending slot order per partner)
-  int32_t* owner;      // the owner i of each slot
+  int32_t* start;            // n + 1: near slots of owner i are start[i] .. start[i+1]
+  int32_t* far_start;        // n + 1: far slots of owner i; far_start[0] = the number of near slots
+  int32_t* partner;          // storage index of the partner j of each slot
+  int32_t* owner;            // the owner i of each slot
+  int32_t* rev_start;        // n + 1: near slots of partner j: rev_start[j] .. rev_start[j+1]
+  int32_t* rev_pos;          // near slot s: the place of its share in that list
+  int32_t* far_contact;      // far slot s: its contact (far_contact[s - near]), -1 while none
+  int32_t* rev_far_start;    // n + 1: far slots of partner j: rev_far_start[j] .. [j+1]
+  int32_t* rev_far_pos;      // far slot s: its place in that list (rev_far_pos[s - near])
+  int32_t* rev_far_contact;  // the contact of the far slot at each place, -1 while none
+  uint8_t* has_far_share;    // n: 1 once a far slot with partner j holds a contact
+  uint8_t* owns_far_contact; // n: 1 once a far slot of owner i holds a contact
 };
 
 ODEM_DEVICE_BEGIN
@@ -46,9 +61,23 @@ inline bool pair_overlaps(double rsq, double radsum) { return rsq < radsum * rad
 inline const int32_t* region_start(const NeighborView& nl, int region) {
   return region ? nl.far_start : nl.start;
 }
+
+// The contact of slot s (history and touching flag at that index), -1 if it has none; near is
+// the number of near slots (far_start[0]).
+inline int contact_of_slot(const NeighborView& nl, int near, int s) {
+  return s < near ? s : nl.far_contact[s - near];
+}
+
+// Whether an intact bond holds slot s (no contact force then, though the pair overlaps).
+template <bool HasBonds>
+inline bool held_by_bond(int s, const int32_t* bond_of_slot, const uint8_t* bond_broken) {
+  if constexpr (HasBonds) return bond_of_slot[s] >= 0 && !bond_broken[bond_of_slot[s]];
+  (void)s, (void)bond_of_slot, (void)bond_broken;
+  return false;
+}
 ODEM_DEVICE_END
 
-// History of a pair contact, one entry per slot. All zero while the pair does not touch.
+// History of a pair contact, one entry per contact. All zero while the pair does not touch.
 struct PairHistoryView {
   double *shear_x, *shear_y, *shear_z;  // tangential spring xi (m), owner's side
   double *roll_x, *roll_y, *roll_z;     // rolling spring torque M_r (N m) on the owner (EPSD2)
@@ -81,14 +110,24 @@ class PairHistory {
 
 class NeighborList {
  public:
+  // The pool at a build: pool_fraction of the near slots, at least kMinPool, at most the far
+  // slots (claim_far_contacts grows it when the far slots start more contacts before the next).
+  static constexpr long kMinPool = 64;
+  static constexpr long kClaimChunk = 4096;  // far slots per thread when contacts are claimed
+  static long pool_capacity(long near, long far, double pool_fraction) {
+    const long wanted = static_cast<long>(std::ceil(pool_fraction * static_cast<double>(near)));
+    return std::min(far, std::max(kMinPool, wanted));
+  }
+
   // Builds the list for particles already sorted by cell (cell c holds storage indices
   // cell_start[c] .. cell_start[c+1]). `order` maps new storage index -> index at the previous
-  // build, and is used to carry the contact history over. `spare` are six per-slot arrays the
-  // caller does not need across the rebuild (the partner shares, rewritten by every force pass):
-  // the new history is built in them and they get the old history's storage back, so no second
+  // build, and is used to carry the contact history over. `spare` are six arrays the caller
+  // does not need across the rebuild (the partner shares, rewritten by every force pass): the
+  // new history is built in them and they get the old history's storage back, so no second
   // history is held. Returns the number of pairs.
   long build(const CellGrid& grid, const int32_t* cell_start, const ParticleView& p, double skin,
-             const int32_t* order, bool carry_history, DeviceArray<double>* spare) {
+             const int32_t* order, bool carry_history, DeviceArray<double>* spare,
+             double pool_fraction) {
     const int n = p.n;
     count_.resize(n);
     count_far_.resize(n);
@@ -102,7 +141,8 @@ class NeighborList {
     ODEM_FOR(p, grid, cell_start, count, count_far)
     for (int i = 0; i < n; ++i) {
       int near = 0, far = 0;
-      for_each_candidate(grid, cell_start, p, skin, i, [&](int, bool touching) {
+      for_each_candidate(grid, cell_start, p, skin, i, [&](int, double rsq, double radsum) {
+        const bool touching = pair_overlaps(rsq, radsum);
         near += touching;
         far += !touching;
       });
@@ -120,66 +160,142 @@ class NeighborList {
     ODEM_FOR(p, grid, cell_start, start, far_start, partner)
     for (int i = 0; i < n; ++i) {
       int s = start[i], sf = far_start[i];
-      for_each_candidate(grid, cell_start, p, skin, i, [&](int j, bool touching) {
-        partner[touching ? s++ : sf++] = j;
+      for_each_candidate(grid, cell_start, p, skin, i, [&](int j, double rsq, double radsum) {
+        partner[pair_overlaps(rsq, radsum) ? s++ : sf++] = j;
       });
     }
-    const NeighborView nv{start, far_start, partner, nullptr, nullptr, nullptr};
-
-    for (int k = 0; k < PairHistory::kFields; ++k) spare[k].resize(pairs);
+    const NeighborView nv{start,   far_start, partner, nullptr, nullptr, nullptr,
+                          nullptr, nullptr,   nullptr, nullptr, nullptr, nullptr};
+    const long pool = pool_capacity(near_pairs, pairs - near_pairs, pool_fraction);
+    const long contacts = near_pairs + pool;
+    for (int k = 0; k < PairHistory::kFields; ++k) spare[k].resize(contacts);
     PairHistoryView nh = PairHistory::view_of(spare);
+    // Only near slots carry a history: a far pair does not touch now, so a history it had
+    // belongs to a contact that has just ended.
     if (carry_history && pairs_ > 0) {
       PairHistoryView oh = history_.view();
       const NeighborView ov = view();
+      const int32_t old_near = near_;
       ODEM_FOR(nv, ov, order, nh, oh)
       for (int i = 0; i < n; ++i) {
         const int oi = order[i];
-        for (int r = 0; r < 2; ++r)
-          for (int s = region_start(nv, r)[i]; s < region_start(nv, r)[i + 1]; ++s) {
-            const int oj = order[nv.partner[s]];
-            int found = -1;
-            for (int ro = 0; ro < 2; ++ro)
-              for (int k = region_start(ov, ro)[oi]; k < region_start(ov, ro)[oi + 1]; ++k)
-                if (ov.partner[k] == oj) found = k;
-            if (found >= 0) {
-              nh.shear_x[s] = oh.shear_x[found]; nh.shear_y[s] = oh.shear_y[found];
-              nh.shear_z[s] = oh.shear_z[found]; nh.roll_x[s] = oh.roll_x[found];
-              nh.roll_y[s] = oh.roll_y[found]; nh.roll_z[s] = oh.roll_z[found];
-            } else {
-              nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
-              nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
-            }
+        for (int s = nv.start[i]; s < nv.start[i + 1]; ++s) {
+          const int oj = order[nv.partner[s]];
+          int found = -1;
+          for (int ro = 0; ro < 2; ++ro)
+            for (int k = region_start(ov, ro)[oi]; k < region_start(ov, ro)[oi + 1]; ++k)
+              if (ov.partner[k] == oj) found = contact_of_slot(ov, old_near, k);
+          if (found >= 0) {
+            nh.shear_x[s] = oh.shear_x[found]; nh.shear_y[s] = oh.shear_y[found];
+            nh.shear_z[s] = oh.shear_z[found]; nh.roll_x[s] = oh.roll_x[found];
+            nh.roll_y[s] = oh.roll_y[found]; nh.roll_z[s] = oh.roll_z[found];
+          } else {
+            nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
+            nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
           }
+        }
       }
     } else {
-      ODEM_FOR(nh)
-      for (int s = 0; s < pairs; ++s) {
-        nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
-        nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
-      }
+      zero_history(nh, 0, near_pairs);
     }
+    zero_history(nh, near_pairs, contacts);  // the pool
     start_.swap(new_start_);
     far_start_.swap(new_far_start_);
     partner_.swap(new_partner_);
     history_.swap(spare);
     pairs_ = pairs;
+    near_ = near_pairs;
+    pool_ = pool;
+    claimed_ = 0;
+    far_contact_.resize(pairs - near_pairs);
+    want_.resize(pairs - near_pairs);
+    int32_t* fc = far_contact_.data();
+    uint8_t* want = want_.data();
+    const long far = pairs - near_pairs;
+    ODEM_FOR(fc, want)
+    for (long f = 0; f < far; ++f) {
+      fc[f] = -1;
+      want[f] = 0;
+    }
     build_reverse(n);
     return pairs;
   }
 
+  // Gives the far slots marked in want() (in contact now, none yet: the pair kernel marks them)
+  // contacts from the pool, in slot order; a pool too small grows first (`shares` and
+  // `touching`, the other per-contact arrays, grow with it). The marks stay for the kernel that
+  // starts these contacts (start_far_contacts, kernels/pair_forces.h), which clears them.
+  void claim_far_contacts(long wanted, DeviceArray<double>* shares, DeviceArray<uint8_t>& touching) {
+    if (claimed_ + wanted > pool_) {
+      const long pool = std::max(2 * pool_, claimed_ + wanted);
+      const long old_contacts = near_ + pool_, contacts = near_ + pool;
+      for (int k = 0; k < PairHistory::kFields; ++k) {
+        grow_keeping(history_.field(k), old_contacts, contacts);
+        grow_keeping(shares[k], old_contacts, contacts);
+      }
+      grow_keeping(touching, old_contacts, contacts);
+      pool_ = pool;
+    }
+    // In chunks of far slots: the marks of each, their exclusive scan, then the contacts.
+    const long far = pairs_ - near_;
+    const int chunks = static_cast<int>((far + kClaimChunk - 1) / kClaimChunk);
+    const int32_t near = near_;
+    chunk_count_.resize(chunks);
+    chunk_offset_.resize(chunks + 1);
+    int32_t* count = chunk_count_.data();
+    int32_t* offset = chunk_offset_.data();
+    const uint8_t* want = want_.data();
+    const NeighborView nl = view();
+    ODEM_FOR(want, count)
+    for (int b = 0; b < chunks; ++b) {
+      const long lo = b * kClaimChunk, hi = lo + kClaimChunk < far ? lo + kClaimChunk : far;
+      int32_t c = 0;
+      for (long f = lo; f < hi; ++f) c += want[f];
+      count[b] = c;
+    }
+    scan_(count, offset, chunks);
+    const int32_t first = near + static_cast<int32_t>(claimed_);
+    ODEM_FOR(nl, want, count, offset)
+    for (int b = 0; b < chunks; ++b) {
+      if (count[b] == 0) continue;
+      const long lo = b * kClaimChunk, hi = lo + kClaimChunk < far ? lo + kClaimChunk : far;
+      int32_t c = first + offset[b];
+      for (long f = lo; f < hi; ++f) {
+        if (!want[f]) continue;
+        const int s = near + static_cast<int>(f);
+        nl.far_contact[f] = c;
+        nl.rev_far_contact[nl.rev_far_pos[f]] = c;
+        // An owner's or partner's slots may lie in several chunks: atomic writes.
+        ODEM_ATOMIC_WRITE
+        nl.owns_far_contact[nl.owner[s]] = 1;
+        ODEM_ATOMIC_WRITE
+        nl.has_far_share[nl.partner[s]] = 1;
+        ++c;
+      }
+    }
+    claimed_ += wanted;
+  }
+  // Far slots that start a contact at this step (1), set by the pair kernel; zero otherwise.
+  uint8_t* want() { return want_.data(); }
+  long pool() const { return pool_; }
+
   NeighborView view() {
-    return {start_.data(),     far_start_.data(), partner_.data(),
-            rev_start_.data(), rev_pos_.data(),   owner_.data()};
+    return {start_.data(),       far_start_.data(),     partner_.data(),
+            owner_.data(),       rev_start_.data(),     rev_pos_.data(),
+            far_contact_.data(), rev_far_start_.data(), rev_far_pos_.data(),
+            rev_far_contact_.data(), has_far_share_.data(), owns_far_contact_.data()};
   }
   PairHistory& history() { return history_; }
   // The list and its history (checkpoints); adopt_sizes() after they were replaced rebuilds the
-  // reverse list and the slot owners, which follow from them. A checkpoint from before the far
-  // region (no far_start) holds every slot in the near region: with_far = false.
+  // reverse lists and the slot owners, which follow from them. Earlier formats: a checkpoint
+  // without far_start holds every slot in the near region (with_far = false); one without
+  // far_contact holds a history for every slot (adopt_slot_history() first).
   template <class F>
   void for_each_array(F&& f) {
     f("neighbors.start", start_);
     f("neighbors.far_start", far_start_);
     f("neighbors.partner", partner_);
+    f("neighbors.far_contact", far_contact_);
     history_.for_each_array("neighbors.history.", f);
   }
   void adopt_sizes(bool with_far) {
@@ -191,18 +307,90 @@ class NeighborList {
       const int32_t pairs = static_cast<int32_t>(pairs_);
       ODEM_FOR(far_start)
       for (int i = 0; i <= n; ++i) far_start[i] = pairs;
+      far_contact_.resize(0);
     }
+    near_ = read_from_device(far_start_.data());
+    pool_ = static_cast<long>(history_.field(0).size()) - near_;
+    const long far = pairs_ - near_;
+    const int32_t* fc = far_contact_.data();
+    long claimed = 0;
+    ODEM_FOR_REDUCE(+ : claimed, fc)
+    for (long f = 0; f < far; ++f) claimed += fc[f] >= 0;
+    claimed_ = claimed;
     build_reverse(n);
+    want_.resize(far);
+    uint8_t* want = want_.data();
+    ODEM_FOR(want)
+    for (long f = 0; f < far; ++f) want[f] = 0;
+  }
+  // A history of every slot and `touching` (slot order) from a checkpoint of the earlier
+  // format become the contact storage: the far slots in contact claim contacts in slot order,
+  // in a pool of the size a build would give.
+  void adopt_slot_history(DeviceArray<uint8_t>& touching, double pool_fraction) {
+    const long pairs = static_cast<long>(partner_.size());
+    const int32_t near = read_from_device(far_start_.data());
+    std::vector<uint8_t> t(pairs);
+    touching.download(t.data(), pairs);
+    std::vector<int32_t> fc(pairs - near, -1);
+    long claimed = 0;
+    for (long f = 0; f < pairs - near; ++f)
+      if (t[near + f]) fc[f] = near + static_cast<int32_t>(claimed++);
+    const long contacts =
+        near + std::max(claimed, pool_capacity(near, pairs - near, pool_fraction));
+    std::vector<double> h(pairs), out(contacts);
+    for (int k = 0; k < PairHistory::kFields; ++k) {  // the caller checked the lengths
+      history_.field(k).download(h.data(), pairs);
+      std::fill(out.begin(), out.end(), 0.0);
+      std::copy(h.begin(), h.begin() + near, out.begin());
+      for (long f = 0; f < pairs - near; ++f)
+        if (fc[f] >= 0) out[fc[f]] = h[near + f];
+      history_.field(k).resize(contacts);
+      history_.field(k).upload(out.data(), contacts);
+    }
+    std::vector<uint8_t> tc(contacts, 0);
+    std::copy(t.begin(), t.begin() + near, tc.begin());
+    for (long f = 0; f < pairs - near; ++f)
+      if (fc[f] >= 0) tc[fc[f]] = 1;
+    touching.resize(contacts);
+    touching.upload(tc.data(), contacts);
+    far_contact_.resize(fc.size());
+    far_contact_.upload(fc.data(), fc.size());
   }
   long pairs() const { return pairs_; }
+  std::size_t stored_slots() const { return partner_.size(); }  // before adopt_sizes()
+  // Contact storage: the near slots, then the pool.
+  long contacts() const { return near_ + pool_; }
+  long near_pairs() const { return near_; }
   std::size_t bytes() const {
-    return start_.bytes() + partner_.bytes() + rev_start_.bytes() + rev_pos_.bytes() +
-           owner_.bytes() + history_.bytes() + count_.bytes() + new_start_.bytes() + new_partner_.bytes() +
-           rev_count_.bytes() + scan_.bytes() + far_start_.bytes() + new_far_start_.bytes() +
-           count_far_.bytes();
+    return start_.bytes() + far_start_.bytes() + partner_.bytes() + owner_.bytes() +
+           rev_start_.bytes() + rev_pos_.bytes() + far_contact_.bytes() + rev_far_start_.bytes() +
+           rev_far_pos_.bytes() + rev_far_contact_.bytes() + rev_count_.bytes() +
+           history_.bytes() + count_.bytes() + count_far_.bytes() + new_start_.bytes() +
+           new_far_start_.bytes() + new_partner_.bytes() + want_.bytes() + has_far_share_.bytes() + owns_far_contact_.bytes() +
+           chunk_count_.bytes() + chunk_offset_.bytes() +
+           scan_.bytes();
   }
 
  private:
+  // a of size from grows to size to, keeping its first `from` entries; the new ones are zero.
+  template <class T>
+  static void grow_keeping(DeviceArray<T>& a, long from, long to) {
+    DeviceArray<T> grown(to);
+    T* dst = grown.data();
+    const T* src = a.data();
+    ODEM_FOR(dst, src)
+    for (long k = 0; k < to; ++k) dst[k] = k < from ? src[k] : T(0);
+    a.swap(grown);
+  }
+
+  static void zero_history(const PairHistoryView& h, long from, long to) {
+    ODEM_FOR(h)
+    for (long c = from; c < to; ++c) {
+      h.shear_x[c] = h.shear_y[c] = h.shear_z[c] = 0.0;
+      h.roll_x[c] = h.roll_y[c] = h.roll_z[c] = 0.0;
+    }
+  }
+
   template <class F>
   static void for_each_candidate(const CellGrid& g, const int32_t* cell_start,
                                  const ParticleView& p, double skin, int i, F&& f) {
@@ -223,41 +411,34 @@ class NeighborList {
           const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
           const double radsum = ri + p.radius[j], cut = radsum + skin;
           const double rsq = dx * dx + dy * dy + dz * dz;
-          if (rsq < cut * cut) f(j, pair_overlaps(rsq, radsum));
+          if (rsq < cut * cut) f(j, rsq, radsum);
         }
       }
     }
   }
 
-  // The reverse list and the owner of each slot, from start_ and partner_.
-  void build_reverse(int n) {
-    owner_.resize(pairs_);
-    int32_t* owner = owner_.data();
-    const NeighborView nv = view();
-    ODEM_FOR(nv, owner)
-    for (int i = 0; i < n; ++i)
-      for (int r = 0; r < 2; ++r)
-        for (int s = region_start(nv, r)[i]; s < region_start(nv, r)[i + 1]; ++s) owner[s] = i;
+  // The slots of one region as a reverse list: keys[k] (k < m) is the partner of the region's
+  // k-th slot; afterwards the k of partner j are at place rev_start[j] .. rev_start[j+1], in
+  // ascending order (so force sums have a fixed order), and pos[k] is the place of k.
+  void reverse_list(const int32_t* keys, long m, int n, DeviceArray<int32_t>& rev_start,
+                    DeviceArray<int32_t>& rev_pos) {
     rev_count_.resize(n);
-    rev_start_.resize(n + 1);
-    rev_pos_.resize(pairs_);
-    new_partner_.resize(pairs_);  // free after the build: the reverse slots, sorted, then inverted
+    rev_start.resize(n + 1);
+    rev_pos.resize(m);
+    new_partner_.resize(m);  // free after the build: the region's slots, sorted, then inverted
     int32_t* rc = rev_count_.data();
-    int32_t* rs = rev_start_.data();
+    int32_t* rs = rev_start.data();
     int32_t* slot = new_partner_.data();
-    int32_t* pos = rev_pos_.data();
-    const int32_t* partner = partner_.data();
-    const long pairs = pairs_;
+    int32_t* pos = rev_pos.data();
     ODEM_FOR(rc)
     for (int j = 0; j < n; ++j) rc[j] = 0;
-    ODEM_FOR(partner, rc)
-    for (long s = 0; s < pairs; ++s) {
+    ODEM_FOR(keys, rc)
+    for (long k = 0; k < m; ++k) {
       ODEM_ATOMIC_UPDATE
-      rc[partner[s]] += 1;
+      rc[keys[k]] += 1;
     }
     scan_(rc, rs, n);
-    place_by_key(partner, pairs, rs, rc, n, slot);
-    // Ascending slot order per particle, so force sums have a fixed order.
+    place_by_key(keys, m, rs, rc, n, slot);
     ODEM_FOR(rs, slot)
     for (int j = 0; j < n; ++j) {
       for (int a = rs[j] + 1; a < rs[j + 1]; ++a) {
@@ -275,11 +456,47 @@ class NeighborList {
       for (int k = rs[j]; k < rs[j + 1]; ++k) pos[slot[k]] = k;
   }
 
-  DeviceArray<int32_t> start_, far_start_, partner_, rev_start_, rev_pos_, owner_, rev_count_;
+  // The reverse lists, the slot owners and the far list's contacts, from start_, far_start_,
+  // partner_ and far_contact_.
+  void build_reverse(int n) {
+    owner_.resize(pairs_);
+    int32_t* owner = owner_.data();
+    const NeighborView nv = view();
+    ODEM_FOR(nv, owner)
+    for (int i = 0; i < n; ++i)
+      for (int r = 0; r < 2; ++r)
+        for (int s = region_start(nv, r)[i]; s < region_start(nv, r)[i + 1]; ++s) owner[s] = i;
+    const long far = pairs_ - near_;
+    reverse_list(partner_.data(), near_, n, rev_start_, rev_pos_);
+    reverse_list(partner_.data() + near_, far, n, rev_far_start_, rev_far_pos_);
+    const int32_t near = near_;
+    rev_far_contact_.resize(far);
+    has_far_share_.resize(n);
+    owns_far_contact_.resize(n);
+    const NeighborView nl = view();
+    ODEM_FOR(nl)
+    for (long f = 0; f < far; ++f) nl.rev_far_contact[nl.rev_far_pos[f]] = nl.far_contact[f];
+    ODEM_FOR(nl)
+    for (int j = 0; j < n; ++j) {
+      uint8_t any = 0;
+      for (int k = nl.rev_far_start[j]; k < nl.rev_far_start[j + 1]; ++k)
+        any |= nl.rev_far_contact[k] >= 0;
+      nl.has_far_share[j] = any;
+      uint8_t owns = 0;
+      for (int s = nl.far_start[j]; s < nl.far_start[j + 1]; ++s)
+        owns |= nl.far_contact[s - near] >= 0;
+      nl.owns_far_contact[j] = owns;
+    }
+  }
+
+  DeviceArray<int32_t> start_, far_start_, partner_, owner_, rev_start_, rev_pos_, far_contact_,
+      rev_far_start_, rev_far_pos_, rev_far_contact_, rev_count_;
   DeviceArray<int32_t> count_, count_far_, new_start_, new_far_start_, new_partner_;
+  DeviceArray<int32_t> chunk_count_, chunk_offset_;
+  DeviceArray<uint8_t> want_, has_far_share_, owns_far_contact_;
   PairHistory history_;
   ExclusiveScan scan_;
-  long pairs_ = 0;
+  long pairs_ = 0, near_ = 0, pool_ = 0, claimed_ = 0;
 };
 
 }  // namespace odem

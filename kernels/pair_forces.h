@@ -8,16 +8,20 @@
 //   force on i F = F_n n + F_t (kernels/hertz_mindlin.h), on j -F,
 //   torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r (kernels/rolling_resistance.h).
 // The owner's share goes straight into its force/torque; the partner's share is written at the
-// slot's place in the reverse list (kernels/neighbor_list.h) and summed per particle in
-// kernels/force_assembly.h; a slot not in contact holds a zero share there. Templated on the rolling model so a
+// slot's place in the reverse list (near slots) or at its contact (far slots that claimed one,
+// kernels/neighbor_list.h) and summed per particle in kernels/force_assembly.h; a slot not in
+// contact holds a zero share there. A far slot that starts to touch is only marked by the
+// kernel (it has no contact storage yet); the contacts are claimed after it
+// (NeighborList::claim_far_contacts) and start_far_contacts computes their forces. Templated on the rolling model so a
 // scene pays only for the model it uses, and on HasBonds: pairs joined by an intact bond get no
 // contact force (the bond carries them, kernels/bonds.h); once it breaks they collide normally.
 //
 // Two loop structures over the same contact law (pair_contact_force), chosen per target:
 //   device builds  one thread per owner, its slots in turn (GPU threads hide the latency);
-//   CPU build      per block of owners, the touching slots are first gathered into a small batch,
-//                  then the batch is computed in one `simd` loop (AVX lanes instead of a chain of
-//                  dependent square roots and divisions per contact, no branch on "in contact").
+//   CPU build      per block of owners, the touching near slots are first gathered into a small
+//                  batch, then the batch is computed in one `simd` loop (AVX lanes instead of a
+//                  chain of dependent square roots and divisions per contact, no branch on "in
+//                  contact"); the block's few far contacts follow one by one.
 // Both sum each owner's forces in the same order (near slots, then far slots, each in slot
 // order): the results agree bitwise.
 #pragma once
@@ -32,8 +36,8 @@
 
 namespace odem {
 
-// Partner's share of each pair force, in reverse-list order (entry rev_pos[s] for slot s), zero
-// for a slot not in contact; touching[s] (slot order) is 1 while slot s is in contact.
+// Partner's share of each pair force: a near slot s's at rev_pos[s], a far slot's at its contact;
+// zero while not in contact. touching[c] is 1 while contact c (kernels/neighbor_list.h) touches.
 struct PartnerShareView {
   double *fx, *fy, *fz, *tx, *ty, *tz;
   uint8_t* touching;
@@ -41,20 +45,10 @@ struct PartnerShareView {
 
 ODEM_DEVICE_BEGIN
 
-// Whether an intact bond holds slot s (no contact force then, though the pair overlaps).
-template <bool HasBonds>
-inline bool held_by_bond(int s, const int32_t* bond_of_slot, const uint8_t* bond_broken) {
-  if constexpr (HasBonds) return bond_of_slot[s] >= 0 && !bond_broken[bond_of_slot[s]];
-  (void)s, (void)bond_of_slot, (void)bond_broken;
-  return false;
-}
-
-// Slot s stops touching: its history is forgotten and its partner share zeroed.
-inline void end_pair_contact(int s, const NeighborView& nl, const PairHistoryView& h,
-                             const PartnerShareView& share) {
-  h.shear_x[s] = h.shear_y[s] = h.shear_z[s] = 0.0;
-  h.roll_x[s] = h.roll_y[s] = h.roll_z[s] = 0.0;
-  const int q = nl.rev_pos[s];
+// Contact c stops touching: its history is forgotten and its partner share (at q) zeroed.
+inline void end_pair_contact(int c, int q, const PairHistoryView& h, const PartnerShareView& share) {
+  h.shear_x[c] = h.shear_y[c] = h.shear_z[c] = 0.0;
+  h.roll_x[c] = h.roll_y[c] = h.roll_z[c] = 0.0;
   share.fx[q] = share.fy[q] = share.fz[q] = 0.0;
   share.tx[q] = share.ty[q] = share.tz[q] = 0.0;
 }
@@ -65,12 +59,12 @@ struct PairContactResult {
   Vec3 t_j;  // torque on j
 };
 
-// The contact law of slot s (owner i, partner j, d = x_i - x_j, rsq = |d|^2 < (r_i + r_j)^2):
-// advances the slot's springs and returns the force and torques. Always inlined: the CPU batch
+// The contact law of contact c (owner i, partner j, d = x_i - x_j, rsq = |d|^2 < (r_i + r_j)^2):
+// advances its springs and returns the force and torques. Always inlined: the CPU batch
 // loop vectorises only with the body in place.
 template <RollingModel Rolling>
 ODEM_ALWAYS_INLINE PairContactResult pair_contact_force(const ParticleView p, int i, int j,
-                                                        int s, Vec3 d, double rsq,
+                                                        int c, Vec3 d, double rsq,
                                                         const PairHistoryView h,
                                                         const PairParams* params,
                                                         int n_materials, double dt) {
@@ -88,20 +82,20 @@ ODEM_ALWAYS_INLINE PairContactResult pair_contact_force(const ParticleView p, in
                      cross(ci * wi + cj * wj, nrm);
   const PairParams& pp = params[p.material[i] * n_materials + p.material[j]];
 
-  Vec3 shear{h.shear_x[s], h.shear_y[s], h.shear_z[s]};
-  const HertzMindlinResult c =
+  Vec3 shear{h.shear_x[c], h.shear_y[c], h.shear_z[c]};
+  const HertzMindlinResult hm =
       hertz_mindlin_force(nrm, overlap, v_rel, r_eff, m_eff, pp, dt, shear);
-  h.shear_x[s] = shear.x; h.shear_y[s] = shear.y; h.shear_z[s] = shear.z;
+  h.shear_x[c] = shear.x; h.shear_y[c] = shear.y; h.shear_z[c] = shear.z;
 
-  Vec3 roll{h.roll_x[s], h.roll_y[s], h.roll_z[s]};
-  const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi - wj, r_eff, c.fn, c.k_t,
+  Vec3 roll{h.roll_x[c], h.roll_y[c], h.roll_z[c]};
+  const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi - wj, r_eff, hm.fn, hm.k_t,
                                                       pp.rolling_friction, dt, roll);
   if constexpr (Rolling == RollingModel::epsd2) {
-    h.roll_x[s] = roll.x; h.roll_y[s] = roll.y; h.roll_z[s] = roll.z;
+    h.roll_x[c] = roll.x; h.roll_y[c] = roll.y; h.roll_z[c] = roll.z;
   }
 
-  const Vec3 n_x_ft = cross(nrm, c.ft);
-  return {c.fn * nrm + c.ft, m_r - ci * n_x_ft, -cj * n_x_ft - m_r};
+  const Vec3 n_x_ft = cross(nrm, hm.ft);
+  return {hm.fn * nrm + hm.ft, m_r - ci * n_x_ft, -cj * n_x_ft - m_r};
 }
 
 inline void store_partner_share(const PartnerShareView& share, int q, Vec3 f, Vec3 t_j) {
@@ -109,9 +103,50 @@ inline void store_partner_share(const PartnerShareView& share, int q, Vec3 f, Ve
   share.tx[q] = t_j.x; share.ty[q] = t_j.y; share.tz[q] = t_j.z;
 }
 
+inline bool particles_overlap(const ParticleView& p, int i, int j) {
+  const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
+  return pair_overlaps(dot(d, d), p.radius[i] + p.radius[j]);
+}
+
+// Slot s (owner i, partner j) with contact c and share place q, one at a time: a contact that
+// goes on is advanced (pc: its force), one that just ended is cleared. Returns whether it touches.
+template <RollingModel Rolling, bool HasBonds>
+inline bool slot_contact(const ParticleView p, const PairHistoryView h,
+                         const PartnerShareView share, const PairParams* params, int n_materials,
+                         const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
+                         int i, int j, int s, int c, int q, PairContactResult& pc) {
+  const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
+  const double rsq = dot(d, d);
+  if (!pair_overlaps(rsq, p.radius[i] + p.radius[j]) ||
+      held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
+    if (share.touching[c]) {  // contact just ended
+      share.touching[c] = 0;
+      end_pair_contact(c, q, h, share);
+    }
+    return false;
+  }
+  pc = pair_contact_force<Rolling>(p, i, j, c, d, rsq, h, params, n_materials, dt);
+  store_partner_share(share, q, pc.f, pc.t_j);
+  share.touching[c] = 1;
+  return true;
+}
+
 ODEM_DEVICE_END
 
 #if !defined(ODEM_OFFLOAD_DEVICE)
+// CPU: slot_contact out of line for the few far contacts, so that the block's loops keep
+// their registers and vectorisation.
+template <RollingModel Rolling, bool HasBonds>
+__attribute__((noinline)) bool far_slot_contact(const ParticleView p, const PairHistoryView h,
+                                                const PartnerShareView share,
+                                                const PairParams* params, int n_materials,
+                                                const int32_t* bond_of_slot,
+                                                const uint8_t* bond_broken, double dt, int i,
+                                                int j, int s, int c, PairContactResult& pc) {
+  return slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
+                                         bond_broken, dt, i, j, s, c, c, pc);
+}
+
 constexpr int kPairBlock = 256;  // owners per block (one thread's unit of work)
 constexpr int kPairBatch = 512;  // slots per window, touching slots per simd pass
 
@@ -131,95 +166,123 @@ ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView n
   out[3][c] = pc.t_i.x; out[4][c] = pc.t_i.y; out[5][c] = pc.t_i.z;
 }
 
-// CPU: the owners i0 .. i1 (one block), their near slots then their far slots (each a contiguous
-// range for the block, kernels/neighbor_list.h) in windows of kPairBatch: (1) the overlap
-// test of every slot of the window in a simd loop, (2) the touching slots gathered in order
-// (contacts that just ended cleared), (3) their forces in a simd loop, (4) the owners' shares
-// added in slot order. The step is bound by memory latency: (2) prefetches the history of a
-// window of near slots and the touching slots' partner shares (measured: pair kernel ~1.4x faster on the 50k bed).
+// CPU: the owners i0 .. i1 (one block), their near slots (a contiguous range for the block,
+// kernels/neighbor_list.h) in windows of kPairBatch: (1) the overlap test of every slot of the
+// window in a simd loop, (2) the touching slots gathered in order (contacts that just ended
+// cleared), (3) their forces in a simd loop, (4) the owners' shares added in slot order; then
+// the block's far slots that hold a contact, one by one. The step is bound by memory latency:
+// (2) prefetches the history of the window and the touching slots' partner shares (measured:
+// pair kernel ~1.4x faster on the 50k bed).
 // Views by value: locals that the byte stores to `touching` cannot alias.
 template <RollingModel Rolling, bool HasBonds>
-void pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
+long pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                           const PartnerShareView share, const PairParams* params, int n_materials,
-                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
-                          int i0, int i1) {
+                          const int32_t* bond_of_slot, const uint8_t* bond_broken,
+                          uint8_t* want, double dt, int i0, int i1) {
   double acc[6][kPairBlock] = {};
   double out[6][kPairBatch];
   int32_t batch[kPairBatch];
   uint8_t overlaps[kPairBatch];
-  for (int r = 0; r < 2; ++r) {  // the block's near slots, then its far slots
-    const int end = region_start(nl, r)[i1];
-    for (int w0 = region_start(nl, r)[i0]; w0 < end; w0 += kPairBatch) {
-      const int m = end - w0 < kPairBatch ? end - w0 : kPairBatch;
+  const int end = nl.start[i1];
+  for (int w0 = nl.start[i0]; w0 < end; w0 += kPairBatch) {
+    const int m = end - w0 < kPairBatch ? end - w0 : kPairBatch;
 #pragma omp simd
-      for (int k = 0; k < m; ++k) {
-        const int i = nl.owner[w0 + k], j = nl.partner[w0 + k];
-        const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-        overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[i] + p.radius[j]);
+    for (int k = 0; k < m; ++k) {
+      const int i = nl.owner[w0 + k], j = nl.partner[w0 + k];
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[i] + p.radius[j]);
+    }
+    int count = 0;
+    for (int k = 0; k < m; k += 8) {  // near slots mostly touch: all their history
+      const int s = w0 + k;
+      __builtin_prefetch(h.shear_x + s, 1); __builtin_prefetch(h.shear_y + s, 1);
+      __builtin_prefetch(h.shear_z + s, 1); __builtin_prefetch(h.roll_x + s, 1);
+      __builtin_prefetch(h.roll_y + s, 1); __builtin_prefetch(h.roll_z + s, 1);
+    }
+    for (int k = 0; k < m; ++k) {
+      const int s = w0 + k;
+      const uint8_t touch = overlaps[k] & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
+      if (share.touching[s] > touch) end_pair_contact(s, nl.rev_pos[s], h, share);  // just ended
+      share.touching[s] = touch;
+      if (touch) {
+        const int q = nl.rev_pos[s];
+        __builtin_prefetch(share.fx + q, 1); __builtin_prefetch(share.fy + q, 1);
+        __builtin_prefetch(share.fz + q, 1); __builtin_prefetch(share.tx + q, 1);
+        __builtin_prefetch(share.ty + q, 1); __builtin_prefetch(share.tz + q, 1);
       }
-      int count = 0;
-      for (int k = 0; k < m && r == 0; k += 8) {  // near slots mostly touch: all their history
-        const int s = w0 + k;
-        __builtin_prefetch(h.shear_x + s, 1); __builtin_prefetch(h.shear_y + s, 1);
-        __builtin_prefetch(h.shear_z + s, 1); __builtin_prefetch(h.roll_x + s, 1);
-        __builtin_prefetch(h.roll_y + s, 1); __builtin_prefetch(h.roll_z + s, 1);
-      }
-      for (int k = 0; k < m; ++k) {
-        const int s = w0 + k;
-        const uint8_t touch = overlaps[k] & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
-        if (share.touching[s] > touch) end_pair_contact(s, nl, h, share);  // contact just ended
-        share.touching[s] = touch;
-        if (touch) {
-          const int q = nl.rev_pos[s];
-          __builtin_prefetch(share.fx + q, 1); __builtin_prefetch(share.fy + q, 1);
-          __builtin_prefetch(share.fz + q, 1); __builtin_prefetch(share.tx + q, 1);
-          __builtin_prefetch(share.ty + q, 1); __builtin_prefetch(share.tz + q, 1);
-        }
-        batch[count] = s;  // kept only if touching
-        count += touch;
-      }
+      batch[count] = s;  // kept only if touching
+      count += touch;
+    }
 #pragma omp simd
-      for (int c = 0; c < count; ++c)
-        batch_contact<Rolling>(p, nl, h, share, params, n_materials, dt, batch[c], c, out);
-      for (int c = 0; c < count; ++c)
-        for (int k = 0; k < 6; ++k) acc[k][nl.owner[batch[c]] - i0] += out[k][c];
+    for (int c = 0; c < count; ++c)
+      batch_contact<Rolling>(p, nl, h, share, params, n_materials, dt, batch[c], c, out);
+    for (int c = 0; c < count; ++c)
+      for (int k = 0; k < 6; ++k) acc[k][nl.owner[batch[c]] - i0] += out[k][c];
+  }
+  // The far slots: contacts go on or end one by one; a slot that starts to touch is marked.
+  const int near = nl.far_start[0], far_end = nl.far_start[i1];
+  long wanted = 0;
+  for (int w0 = nl.far_start[i0]; w0 < far_end; w0 += kPairBatch) {
+    const int m = far_end - w0 < kPairBatch ? far_end - w0 : kPairBatch;
+#pragma omp simd
+    for (int k = 0; k < m; ++k) {
+      const int i = nl.owner[w0 + k], j = nl.partner[w0 + k];
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[i] + p.radius[j]);
+    }
+    for (int k = 0; k < m; ++k) {
+      const int s = w0 + k, f = s - near, c = nl.far_contact[f];
+      if (c >= 0) {
+        const int i = nl.owner[s];
+        PairContactResult pc;
+        if (!far_slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
+                                                 bond_broken, dt, i, nl.partner[s], s, c, pc))
+          continue;
+        const double v[6] = {pc.f.x, pc.f.y, pc.f.z, pc.t_i.x, pc.t_i.y, pc.t_i.z};
+        for (int q = 0; q < 6; ++q) acc[q][i - i0] += v[q];
+      } else if (overlaps[k] && !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
+        want[f] = 1;
+        ++wanted;
+      }
     }
   }
   for (int i = i0; i < i1; ++i) {
     store3(p.fx, p.fy, p.fz, i, Vec3{acc[0][i - i0], acc[1][i - i0], acc[2][i - i0]});
     store3(p.tx, p.ty, p.tz, i, Vec3{acc[3][i - i0], acc[4][i - i0], acc[5][i - i0]});
   }
+  return wanted;
 }
 #endif
 
+// Returns how many far slots start to touch (marked in want, kernels/neighbor_list.h).
 template <RollingModel Rolling, bool HasBonds>
-void compute_pair_forces(const ParticleView p, const NeighborView nl, const PairHistoryView h,
+long compute_pair_forces(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
-                         const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt) {
+                         const int32_t* bond_of_slot, const uint8_t* bond_broken, uint8_t* want,
+                         double dt) {
   const int n = p.n;
+  long wanted = 0;
 #if defined(ODEM_OFFLOAD_DEVICE)
-  ODEM_FOR(p, nl, h, share, params, bond_of_slot, bond_broken)
+  ODEM_FOR_REDUCE(+ : wanted, p, nl, h, share, params, bond_of_slot, bond_broken, want)
   for (int i = 0; i < n; ++i) {
-    const Vec3 xi = load3(p.x, p.y, p.z, i);
-    const double ri = p.radius[i];
+    const int near = nl.far_start[0];
     Vec3 f_i{0.0, 0.0, 0.0}, t_i{0.0, 0.0, 0.0};
     for (int r = 0; r < 2; ++r)
       for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
-        const int j = nl.partner[s];
-        const Vec3 d = xi - load3(p.x, p.y, p.z, j);
-        const double rsq = dot(d, d);
-        if (!pair_overlaps(rsq, ri + p.radius[j]) ||
-            held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
-          if (share.touching[s]) {  // contact just ended
-            share.touching[s] = 0;
-            end_pair_contact(s, nl, h, share);
+        const int c = contact_of_slot(nl, near, s);
+        if (c < 0) {  // a far slot without a contact: marked if it starts to touch
+          if (particles_overlap(p, i, nl.partner[s]) &&
+              !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
+            want[s - near] = 1;
+            ++wanted;
           }
           continue;
         }
-        const PairContactResult pc =
-            pair_contact_force<Rolling>(p, i, j, s, d, rsq, h, params, n_materials, dt);
-        store_partner_share(share, nl.rev_pos[s], pc.f, pc.t_j);
-        share.touching[s] = 1;
+        PairContactResult pc;
+        if (!slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
+                                             bond_broken, dt, i, nl.partner[s], s, c,
+                                             r == 0 ? nl.rev_pos[s] : c, pc))
+          continue;
         f_i += pc.f;
         t_i += pc.t_i;
       }
@@ -228,13 +291,44 @@ void compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
   }
 #else
   const int n_blocks = (n + kPairBlock - 1) / kPairBlock;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) reduction(+ : wanted)
   for (int b = 0; b < n_blocks; ++b) {
     const int i0 = b * kPairBlock, i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
-    pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials, bond_of_slot,
-                                            bond_broken, dt, i0, i1);
+    wanted += pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
+                                                      bond_of_slot, bond_broken, want, dt, i0, i1);
   }
 #endif
+  return wanted;
+}
+
+// The contacts that far slots start at this step, after claim_far_contacts gave them storage:
+// their forces, added to the owner's in slot order (after the kernel's); the marks are cleared.
+template <RollingModel Rolling, bool HasBonds>
+void start_far_contacts(const ParticleView p, const NeighborView nl, const PairHistoryView h,
+                        const PartnerShareView share, const PairParams* params, int n_materials,
+                        const int32_t* bond_of_slot, const uint8_t* bond_broken, uint8_t* want,
+                        double dt) {
+  const int n = p.n;
+  ODEM_FOR(p, nl, h, share, params, bond_of_slot, bond_broken, want)
+  for (int i = 0; i < n; ++i) {
+    if (!nl.owns_far_contact[i]) continue;
+    const int near = nl.far_start[0];
+    Vec3 f_i = load3(p.fx, p.fy, p.fz, i), t_i = load3(p.tx, p.ty, p.tz, i);
+    for (int s = nl.far_start[i]; s < nl.far_start[i + 1]; ++s) {
+      const int f = s - near;
+      if (!want[f]) continue;
+      want[f] = 0;
+      const int c = nl.far_contact[f];
+      PairContactResult pc;
+      if (!slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
+                                           bond_broken, dt, i, nl.partner[s], s, c, c, pc))
+        continue;
+      f_i += pc.f;
+      t_i += pc.t_i;
+    }
+    store3(p.fx, p.fy, p.fz, i, f_i);
+    store3(p.tx, p.ty, p.tz, i, t_i);
+  }
 }
 
 }  // namespace odem

@@ -35,6 +35,7 @@
 
 #define ODEM_ATOMIC_CAPTURE ODEM_PRAGMA(omp atomic capture)
 #define ODEM_ATOMIC_UPDATE ODEM_PRAGMA(omp atomic update)
+#define ODEM_ATOMIC_WRITE ODEM_PRAGMA(omp atomic write)
 
 // A function whose body must be in place for its caller's loop to vectorise (the CPU build's
 // simd loops). Plain inline in the offload builds: GCC 12's nvptx offload compiler crashes

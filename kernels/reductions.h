@@ -213,16 +213,18 @@ inline MechanicalEnergy particle_and_contact_energy(
     const Vec3 xi = load3(p.x, p.y, p.z, i);
     const double ri = p.radius[i];
     const int row = p.material[i] * n_materials;
+    const int near = nl.far_start[0];
     for (int r = 0; r < 2; ++r) {
       for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
-        if (!touching[s]) continue;
+        const int c = contact_of_slot(nl, near, s);
+        if (c < 0 || !touching[c]) continue;
         const int j = nl.partner[s];
         const double rj = p.radius[j];
         const double overlap = ri + rj - norm(xi - load3(p.x, p.y, p.z, j));
         if (overlap <= 0.0) continue;
         eu += contact_elastic_energy(overlap, ri * rj / (ri + rj), params[row + p.material[j]],
-                                     Vec3{h.shear_x[s], h.shear_y[s], h.shear_z[s]},
-                                     Vec3{h.roll_x[s], h.roll_y[s], h.roll_z[s]});
+                                     Vec3{h.shear_x[c], h.shear_y[c], h.shear_z[c]},
+                                     Vec3{h.roll_x[c], h.roll_y[c], h.roll_z[c]});
       }
     }
     for (int k = wl.start[i]; k < wl.start[i + 1]; ++k) {

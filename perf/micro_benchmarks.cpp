@@ -170,7 +170,7 @@ class Scene {
       engine_.bonds.upload({}, {}, {}, {}, particles());
       engine_.find_bond_slots();
     }
-    contacts_ = count_nonzero(engine_.shares.touching(), engine_.neighbors.pairs());
+    contacts_ = count_nonzero(engine_.shares.touching(), engine_.neighbors.contacts());
   }
 
   // Rebuild, part 1: particle guards, counting sort by cell, reorder of every per-particle array.

@@ -353,5 +353,28 @@ TEST(Neighbors, RunsAreBitwiseDeterministicAcrossRepeatsAndThreadCounts) {
   EXPECT_EQ(first.second, single.second);
 }
 
+// The contact pool (kernels/neighbor_list.h) only decides where the contacts that start between
+// two builds are stored: a pool of the minimum size, which has to grow during the run, and one
+// of every far slot, which never does, give bitwise identical runs. A contact lost or misplaced
+// when the pool grows (history, flag or partner share) changes the states within a few steps.
+TEST(Neighbors, ContactPoolSizeChangesNoResult) {
+  SimulationConfig c = packing_scene(sheared_packing());
+  const long steps = 1000;
+  auto run = [&](double pool) {
+    c.contact_pool = pool;
+    Simulation sim(c);
+    sim.advance(steps);
+    return std::make_pair(sim.download(), sim.counters());
+  };
+  const auto small = run(0.0);
+  const auto large = run(1e9);
+  std::printf("[ pool ] %ld steps, %ld rebuilds; the minimum pool grew %ld times\n", steps,
+              small.second.rebuilds, small.second.pool_growths);
+  EXPECT_GT(small.second.pool_growths, 0);
+  EXPECT_EQ(large.second.pool_growths, 0);
+  EXPECT_EQ(small.second.rebuilds, large.second.rebuilds);
+  EXPECT_TRUE(bitwise_equal(small.first, large.first));
+}
+
 }  // namespace
 }  // namespace odem::test

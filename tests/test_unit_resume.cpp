@@ -114,13 +114,12 @@ TEST_F(Resume, AfterSigtermMatchesStraightRun) {
   fs::remove_all(long_straight);
 }
 
-// A checkpoint written by odem 0b1d893 (before the guards' state joined the checkpoint:
-// tests/data/checkpoints/agreement_step2000_0b1d893.h5, the agreement case at step 2000 with
-// output.checkpoint_every = 5e-4) resumes with this odem into the run that never stopped: a
-// campaign interrupted before an upgrade continues after it.
-TEST_F(Resume, CheckpointOfTheEarlierFormatResumes) {
-  const std::vector<std::string> run = {"--set", "simulation.steps=3000", "--set",
-                                        "output.checkpoint_every=5e-4"};
+// Checkpoints of earlier formats, resumed with this odem, end in the state of the run that never
+// stopped: a campaign interrupted before an upgrade continues after it. Each is the agreement
+// case at `step`, written with output.checkpoint_every = every.
+void expect_earlier_checkpoint_resumes(const std::string& file, long steps, const std::string& every) {
+  const std::vector<std::string> run = {"--set", "simulation.steps=" + std::to_string(steps),
+                                        "--set", "output.checkpoint_every=" + every};
   auto with = [&](std::vector<std::string> args) {
     args.insert(args.end(), run.begin(), run.end());
     return args;
@@ -129,12 +128,24 @@ TEST_F(Resume, CheckpointOfTheEarlierFormatResumes) {
   ASSERT_EQ(run_odem(with({"--out", straight})), 0);
   const std::string dir = temp_dir("format_resumed");
   fs::create_directories(dir);
-  fs::copy_file(std::string(ODEM_SOURCE_DIR) + "/tests/data/checkpoints/agreement_step2000_0b1d893.h5",
+  fs::copy_file(std::string(ODEM_SOURCE_DIR) + "/tests/data/checkpoints/" + file,
                 dir + "/checkpoint.h5");
   ASSERT_EQ(run_odem(with({"--out", dir, "--resume"})), 0);
   EXPECT_TRUE(odem::test::bitwise_equal(final_state(straight), final_state(dir)));
   fs::remove_all(dir);
   fs::remove_all(straight);
+}
+
+// Written by odem 0b1d893, before the guards' state joined the checkpoint (and before the wall
+// list, the far region of the neighbour list and the contact pool): step 2000.
+TEST_F(Resume, CheckpointOfTheEarlierFormatResumes) {
+  expect_earlier_checkpoint_resumes("agreement_step2000_0b1d893.h5", 3000, "5e-4");
+}
+
+// Written by odem b224bdd, with a history for every neighbour slot (before the contact pool):
+// step 60000, with 9 far slots in contact that become pool contacts.
+TEST_F(Resume, CheckpointWithAHistoryPerSlotResumes) {
+  expect_earlier_checkpoint_resumes("agreement_step60000_b224bdd.h5", 62000, "0.03");
 }
 
 }  // namespace
