@@ -452,14 +452,15 @@ struct Engine {
   void pair_forces(double dt) {
     const long wanted = compute_pair_forces<R, HasBonds>(
         particles.view(), neighbors.view(), neighbors.history().view(), shares.view(),
-        params.data(), n_materials, bond_of_slot.data(), bonds.view().broken, neighbors.want(), dt);
+        params.data(), n_materials, bond_of_slot.data(), bonds.view().broken, dt);
     if (wanted == 0) return;
     const long pool = neighbors.pool();
-    neighbors.claim_far_contacts(wanted, shares.forces(), shares.touching_array());
+    const int32_t first =
+        neighbors.claim_far_contacts(wanted, shares.forces(), shares.touching_array());
     counters.pool_growths += neighbors.pool() > pool;
     start_far_contacts<R, HasBonds>(particles.view(), neighbors.view(), neighbors.history().view(),
                                     shares.view(), params.data(), n_materials, bond_of_slot.data(),
-                                    bonds.view().broken, neighbors.want(), dt);
+                                    bonds.view().broken, first, dt);
   }
 
   long bond_forces(double dt) { return compute_bond_forces(particles.view(), bonds.view(), bond_params, dt, step); }

@@ -138,13 +138,26 @@ inline void forget_particles(const int64_t* gid, int from, int to, int32_t* inde
   for (int k = from; k < to; ++k) index_of_gid[gid[k]] = -1;
 }
 
-// Applies a permutation to every array of the particle state, through one scratch buffer per
-// element type.
+// Applies a permutation to every array of the particle state through one scratch buffer of
+// doubles: a double array is gathered into it and traded for it; an integer array is gathered
+// into its storage (untyped device memory, as omp_target_alloc returns it) and copied back.
 class Permuter {
  public:
-  void apply(DeviceArray<double>& a, const int32_t* order, int n) { apply_typed(a, scratch_d_, order, n); }
-  void apply(DeviceArray<int32_t>& a, const int32_t* order, int n) { apply_typed(a, scratch_i_, order, n); }
-  void apply(DeviceArray<int64_t>& a, const int32_t* order, int n) { apply_typed(a, scratch_l_, order, n); }
+  void apply(DeviceArray<double>& a, const int32_t* order, int n) {
+    scratch_.resize(a.size());
+    gather_by_order(scratch_.data(), a.data(), order, n);
+    a.swap(scratch_);
+  }
+  template <class T>
+  void apply(DeviceArray<T>& a, const int32_t* order, int n) {
+    static_assert(sizeof(T) <= sizeof(double), "the scratch holds one double per element");
+    scratch_.resize(a.size());
+    T* tmp = reinterpret_cast<T*>(scratch_.data());
+    T* dst = a.data();
+    gather_by_order(tmp, static_cast<const T*>(dst), order, n);
+    ODEM_FOR(dst, tmp)
+    for (int k = 0; k < n; ++k) dst[k] = tmp[k];
+  }
   void apply(ParticleArrays& p, const int32_t* order) {
     const int n = p.size();
     for (int k = 0; k < kDoubleFields; ++k) apply(p.field(k), order, n);
@@ -152,18 +165,10 @@ class Permuter {
     apply(p.flags(), order, n);
     apply(p.gid(), order, n);
   }
-  std::size_t bytes() const { return scratch_d_.bytes() + scratch_i_.bytes() + scratch_l_.bytes(); }
+  std::size_t bytes() const { return scratch_.bytes(); }
 
  private:
-  template <class T>
-  static void apply_typed(DeviceArray<T>& a, DeviceArray<T>& scratch, const int32_t* order, int n) {
-    scratch.resize(a.size());
-    gather_by_order(scratch.data(), a.data(), order, n);
-    a.swap(scratch);
-  }
-  DeviceArray<double> scratch_d_;
-  DeviceArray<int32_t> scratch_i_;
-  DeviceArray<int64_t> scratch_l_;
+  DeviceArray<double> scratch_;
 };
 
 }  // namespace odem

@@ -48,13 +48,14 @@ class DeviceArray {
   }
   ~DeviceArray() { release(); }
 
-  // Size n; contents are kept only when no reallocation is needed. Grows with 1/16 slack: the
-  // per-slot arrays follow the pair count, which changes by well under that between rebuilds
-  // of a dense bed, and the slack is memory held all run long.
+  // Size n; contents are kept only when no reallocation is needed. The first allocation is
+  // exact; a regrowth takes 1/16 slack: the per-slot arrays follow the pair count, which changes
+  // by well under that between rebuilds of a dense bed, and the slack is memory held all run long.
   void resize(std::size_t n) {
     if (n > capacity_) {
+      const bool regrowth = data_ != nullptr;
       release();
-      std::size_t cap = n + n / 16 + 16;
+      const std::size_t cap = regrowth ? n + n / 16 + 16 : n;
       data_ = static_cast<T*>(device_allocate(cap * sizeof(T)));
       capacity_ = cap;
     }

@@ -19,8 +19,8 @@
 // slot order, one for each region: the force kernel writes the partner's share of near slot s
 // at rev_pos[s], its place in the near list, so that the assembly sums each particle's near
 // shares from one contiguous range rev_start[j] .. rev_start[j+1]; a far slot's share is at its
-// contact, which the far list names (rev_far_contact, -1 while none). No atomics, and the result
-// does not depend on thread count or device.
+// contact, and the far list names the slots (rev_far_slot). No atomics, and the result does not
+// depend on thread count or device.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -36,19 +36,25 @@
 namespace odem {
 
 struct NeighborView {
-  int32_t* start;            // n + 1: near slots of owner i are start[i] .. start[i+1]
-  int32_t* far_start;        // n + 1: far slots of owner i; far_start[0] = the number of near slots
-  int32_t* partner;          // storage index of the partner j of each slot
-  int32_t* owner;            // the owner i of each slot
-  int32_t* rev_start;        // n + 1: near slots of partner j: rev_start[j] .. rev_start[j+1]
-  int32_t* rev_pos;          // near slot s: the place of its share in that list
-  int32_t* far_contact;      // far slot s: its contact (far_contact[s - near]), -1 while none
-  int32_t* rev_far_start;    // n + 1: far slots of partner j: rev_far_start[j] .. [j+1]
-  int32_t* rev_far_pos;      // far slot s: its place in that list (rev_far_pos[s - near])
-  int32_t* rev_far_contact;  // the contact of the far slot at each place, -1 while none
-  uint8_t* has_far_share;    // n: 1 once a far slot with partner j holds a contact
-  uint8_t* owns_far_contact; // n: 1 once a far slot of owner i holds a contact
+  int32_t* start;             // n + 1: near slots of owner i are start[i] .. start[i+1]
+  int32_t* far_start;         // n + 1: far slots of owner i; far_start[0] = the number of near slots
+  int32_t* partner;           // storage index of the partner j of each slot
+  int32_t* rev_start;         // n + 1: near slots of partner j: rev_start[j] .. rev_start[j+1]
+  int32_t* rev_pos;           // near slot s: the place of its share in that list
+  int32_t* far_contact;       // far slot s: its contact at far_contact[s - near]; kNoContact,
+                              // or kStartsContact from the pair kernel until the claim
+  int32_t* rev_far_start;     // n + 1: far slots of partner j: rev_far_start[j] .. [j+1]
+  int32_t* rev_far_slot;      // the far slots (s - near) of that list
+  uint8_t* has_far_share;     // n: 1 once a far slot with partner j holds a contact
+  uint8_t* owns_far_contact;  // n: 1 once a far slot of owner i holds or starts a contact
+  uint8_t* owner_in_block;    // CPU build: each slot's owner i as i % kOwnerBlock
 };
+
+// Owners per block of the CPU pair kernel (kernels/pair_forces.h), which finds the owner of a
+// slot from its block's first owner and owner_in_block.
+constexpr int kOwnerBlock = 256;
+
+constexpr int32_t kNoContact = -1, kStartsContact = -2;
 
 ODEM_DEVICE_BEGIN
 // Whether a pair overlaps: centre distance^2 rsq below (r_i + r_j)^2.
@@ -165,7 +171,7 @@ class NeighborList {
       });
     }
     const NeighborView nv{start,   far_start, partner, nullptr, nullptr, nullptr,
-                          nullptr, nullptr,   nullptr, nullptr, nullptr, nullptr};
+                          nullptr, nullptr,   nullptr, nullptr, nullptr};
     const long pool = pool_capacity(near_pairs, pairs - near_pairs, pool_fraction);
     const long contacts = near_pairs + pool;
     for (int k = 0; k < PairHistory::kFields; ++k) spare[k].resize(contacts);
@@ -208,24 +214,19 @@ class NeighborList {
     pool_ = pool;
     claimed_ = 0;
     far_contact_.resize(pairs - near_pairs);
-    want_.resize(pairs - near_pairs);
     int32_t* fc = far_contact_.data();
-    uint8_t* want = want_.data();
     const long far = pairs - near_pairs;
-    ODEM_FOR(fc, want)
-    for (long f = 0; f < far; ++f) {
-      fc[f] = -1;
-      want[f] = 0;
-    }
+    ODEM_FOR(fc)
+    for (long f = 0; f < far; ++f) fc[f] = kNoContact;
     build_reverse(n);
     return pairs;
   }
 
-  // Gives the far slots marked in want() (in contact now, none yet: the pair kernel marks them)
+  // Gives the far slots the pair kernel marked kStartsContact (in contact now, none yet) their
   // contacts from the pool, in slot order; a pool too small grows first (`shares` and
-  // `touching`, the other per-contact arrays, grow with it). The marks stay for the kernel that
-  // starts these contacts (start_far_contacts, kernels/pair_forces.h), which clears them.
-  void claim_far_contacts(long wanted, DeviceArray<double>* shares, DeviceArray<uint8_t>& touching) {
+  // `touching`, the other per-contact arrays, grow with it). Returns the first new contact: the
+  // new ones are those from it on (start_far_contacts, kernels/pair_forces.h).
+  int32_t claim_far_contacts(long wanted, DeviceArray<double>* shares, DeviceArray<uint8_t>& touching) {
     if (claimed_ + wanted > pool_) {
       const long pool = std::max(2 * pool_, claimed_ + wanted);
       const long old_contacts = near_ + pool_, contacts = near_ + pool;
@@ -244,50 +245,42 @@ class NeighborList {
     chunk_offset_.resize(chunks + 1);
     int32_t* count = chunk_count_.data();
     int32_t* offset = chunk_offset_.data();
-    const uint8_t* want = want_.data();
     const NeighborView nl = view();
-    ODEM_FOR(want, count)
+    ODEM_FOR(nl, count)
     for (int b = 0; b < chunks; ++b) {
       const long lo = b * kClaimChunk, hi = lo + kClaimChunk < far ? lo + kClaimChunk : far;
       int32_t c = 0;
-      for (long f = lo; f < hi; ++f) c += want[f];
+      for (long f = lo; f < hi; ++f) c += nl.far_contact[f] == kStartsContact;
       count[b] = c;
     }
     scan_(count, offset, chunks);
     const int32_t first = near + static_cast<int32_t>(claimed_);
-    ODEM_FOR(nl, want, count, offset)
+    ODEM_FOR(nl, count, offset)
     for (int b = 0; b < chunks; ++b) {
       if (count[b] == 0) continue;
       const long lo = b * kClaimChunk, hi = lo + kClaimChunk < far ? lo + kClaimChunk : far;
       int32_t c = first + offset[b];
       for (long f = lo; f < hi; ++f) {
-        if (!want[f]) continue;
-        const int s = near + static_cast<int>(f);
-        nl.far_contact[f] = c;
-        nl.rev_far_contact[nl.rev_far_pos[f]] = c;
-        // An owner's or partner's slots may lie in several chunks: atomic writes.
-        ODEM_ATOMIC_WRITE
-        nl.owns_far_contact[nl.owner[s]] = 1;
-        ODEM_ATOMIC_WRITE
-        nl.has_far_share[nl.partner[s]] = 1;
-        ++c;
+        if (nl.far_contact[f] != kStartsContact) continue;
+        nl.far_contact[f] = c++;
+        ODEM_ATOMIC_WRITE  // a partner's slots may lie in several chunks
+        nl.has_far_share[nl.partner[near + f]] = 1;
       }
     }
     claimed_ += wanted;
+    return first;
   }
-  // Far slots that start a contact at this step (1), set by the pair kernel; zero otherwise.
-  uint8_t* want() { return want_.data(); }
   long pool() const { return pool_; }
 
   NeighborView view() {
-    return {start_.data(),       far_start_.data(),     partner_.data(),
-            owner_.data(),       rev_start_.data(),     rev_pos_.data(),
-            far_contact_.data(), rev_far_start_.data(), rev_far_pos_.data(),
-            rev_far_contact_.data(), has_far_share_.data(), owns_far_contact_.data()};
+    return {start_.data(),         far_start_.data(),        partner_.data(),
+            rev_start_.data(),     rev_pos_.data(),          far_contact_.data(),
+            rev_far_start_.data(), rev_far_slot_.data(),     has_far_share_.data(),
+            owns_far_contact_.data(), owner_in_block_.data()};
   }
   PairHistory& history() { return history_; }
   // The list and its history (checkpoints); adopt_sizes() after they were replaced rebuilds the
-  // reverse lists and the slot owners, which follow from them. Earlier formats: a checkpoint
+  // reverse lists and the flags, which follow from them. Earlier formats: a checkpoint
   // without far_start holds every slot in the near region (with_far = false); one without
   // far_contact holds a history for every slot (adopt_slot_history() first).
   template <class F>
@@ -318,10 +311,6 @@ class NeighborList {
     for (long f = 0; f < far; ++f) claimed += fc[f] >= 0;
     claimed_ = claimed;
     build_reverse(n);
-    want_.resize(far);
-    uint8_t* want = want_.data();
-    ODEM_FOR(want)
-    for (long f = 0; f < far; ++f) want[f] = 0;
   }
   // A history of every slot and `touching` (slot order) from a checkpoint of the earlier
   // format become the contact storage: the far slots in contact claim contacts in slot order,
@@ -331,7 +320,7 @@ class NeighborList {
     const int32_t near = read_from_device(far_start_.data());
     std::vector<uint8_t> t(pairs);
     touching.download(t.data(), pairs);
-    std::vector<int32_t> fc(pairs - near, -1);
+    std::vector<int32_t> fc(pairs - near, kNoContact);
     long claimed = 0;
     for (long f = 0; f < pairs - near; ++f)
       if (t[near + f]) fc[f] = near + static_cast<int32_t>(claimed++);
@@ -362,13 +351,12 @@ class NeighborList {
   long contacts() const { return near_ + pool_; }
   long near_pairs() const { return near_; }
   std::size_t bytes() const {
-    return start_.bytes() + far_start_.bytes() + partner_.bytes() + owner_.bytes() +
-           rev_start_.bytes() + rev_pos_.bytes() + far_contact_.bytes() + rev_far_start_.bytes() +
-           rev_far_pos_.bytes() + rev_far_contact_.bytes() + rev_count_.bytes() +
-           history_.bytes() + count_.bytes() + count_far_.bytes() + new_start_.bytes() +
-           new_far_start_.bytes() + new_partner_.bytes() + want_.bytes() + has_far_share_.bytes() + owns_far_contact_.bytes() +
-           chunk_count_.bytes() + chunk_offset_.bytes() +
-           scan_.bytes();
+    return start_.bytes() + far_start_.bytes() + partner_.bytes() + rev_start_.bytes() +
+           rev_pos_.bytes() + far_contact_.bytes() + rev_far_start_.bytes() +
+           rev_far_slot_.bytes() + history_.bytes() + count_.bytes() + count_far_.bytes() +
+           new_start_.bytes() + new_far_start_.bytes() + new_partner_.bytes() +
+           chunk_count_.bytes() + chunk_offset_.bytes() + has_far_share_.bytes() +
+           owns_far_contact_.bytes() + owner_in_block_.bytes() + scan_.bytes();
   }
 
  private:
@@ -418,18 +406,16 @@ class NeighborList {
   }
 
   // The slots of one region as a reverse list: keys[k] (k < m) is the partner of the region's
-  // k-th slot; afterwards the k of partner j are at place rev_start[j] .. rev_start[j+1], in
-  // ascending order (so force sums have a fixed order), and pos[k] is the place of k.
+  // k-th slot; afterwards the k of partner j are slot[rev_start[j]] .. slot[rev_start[j+1] - 1],
+  // in ascending order (so force sums have a fixed order).
   void reverse_list(const int32_t* keys, long m, int n, DeviceArray<int32_t>& rev_start,
-                    DeviceArray<int32_t>& rev_pos) {
-    rev_count_.resize(n);
+                    DeviceArray<int32_t>& slots) {
+    count_far_.resize(n);  // free after the build's scans
     rev_start.resize(n + 1);
-    rev_pos.resize(m);
-    new_partner_.resize(m);  // free after the build: the region's slots, sorted, then inverted
-    int32_t* rc = rev_count_.data();
+    slots.resize(m);
+    int32_t* rc = count_far_.data();
     int32_t* rs = rev_start.data();
-    int32_t* slot = new_partner_.data();
-    int32_t* pos = rev_pos.data();
+    int32_t* slot = slots.data();
     ODEM_FOR(rc)
     for (int j = 0; j < n; ++j) rc[j] = 0;
     ODEM_FOR(keys, rc)
@@ -451,49 +437,51 @@ class NeighborList {
         slot[b + 1] = v;
       }
     }
+  }
+
+  // The reverse lists and the flags, from start_, far_start_, partner_ and far_contact_.
+  void build_reverse(int n) {
+    const long far = pairs_ - near_;
+#if !defined(ODEM_OFFLOAD_DEVICE)
+    owner_in_block_.resize(pairs_);
+    const NeighborView ov = view();
+    ODEM_FOR(ov)
+    for (int i = 0; i < n; ++i)
+      for (int r = 0; r < 2; ++r)
+        for (int s = region_start(ov, r)[i]; s < region_start(ov, r)[i + 1]; ++s)
+          ov.owner_in_block[s] = static_cast<uint8_t>(i % kOwnerBlock);
+#endif
+    // Near: the sorted slots (in scratch that is free after a build), inverted into rev_pos.
+    reverse_list(partner_.data(), near_, n, rev_start_, new_partner_);
+    rev_pos_.resize(near_);
+    int32_t* rs = rev_start_.data();
+    int32_t* slot = new_partner_.data();
+    int32_t* pos = rev_pos_.data();
     ODEM_FOR(rs, slot, pos)
     for (int j = 0; j < n; ++j)
       for (int k = rs[j]; k < rs[j + 1]; ++k) pos[slot[k]] = k;
-  }
-
-  // The reverse lists, the slot owners and the far list's contacts, from start_, far_start_,
-  // partner_ and far_contact_.
-  void build_reverse(int n) {
-    owner_.resize(pairs_);
-    int32_t* owner = owner_.data();
-    const NeighborView nv = view();
-    ODEM_FOR(nv, owner)
-    for (int i = 0; i < n; ++i)
-      for (int r = 0; r < 2; ++r)
-        for (int s = region_start(nv, r)[i]; s < region_start(nv, r)[i + 1]; ++s) owner[s] = i;
-    const long far = pairs_ - near_;
-    reverse_list(partner_.data(), near_, n, rev_start_, rev_pos_);
-    reverse_list(partner_.data() + near_, far, n, rev_far_start_, rev_far_pos_);
-    const int32_t near = near_;
-    rev_far_contact_.resize(far);
+    reverse_list(partner_.data() + near_, far, n, rev_far_start_, rev_far_slot_);
     has_far_share_.resize(n);
     owns_far_contact_.resize(n);
     const NeighborView nl = view();
     ODEM_FOR(nl)
-    for (long f = 0; f < far; ++f) nl.rev_far_contact[nl.rev_far_pos[f]] = nl.far_contact[f];
-    ODEM_FOR(nl)
     for (int j = 0; j < n; ++j) {
       uint8_t any = 0;
       for (int k = nl.rev_far_start[j]; k < nl.rev_far_start[j + 1]; ++k)
-        any |= nl.rev_far_contact[k] >= 0;
+        any |= nl.far_contact[nl.rev_far_slot[k]] >= 0;
       nl.has_far_share[j] = any;
       uint8_t owns = 0;
       for (int s = nl.far_start[j]; s < nl.far_start[j + 1]; ++s)
-        owns |= nl.far_contact[s - near] >= 0;
+        owns |= nl.far_contact[s - nl.far_start[0]] >= 0;
       nl.owns_far_contact[j] = owns;
     }
   }
 
-  DeviceArray<int32_t> start_, far_start_, partner_, owner_, rev_start_, rev_pos_, far_contact_,
-      rev_far_start_, rev_far_pos_, rev_far_contact_, rev_count_;
+  DeviceArray<int32_t> start_, far_start_, partner_, rev_start_, rev_pos_, far_contact_,
+      rev_far_start_, rev_far_slot_;
   DeviceArray<int32_t> count_, count_far_, new_start_, new_far_start_, new_partner_;
   DeviceArray<int32_t> chunk_count_, chunk_offset_;
-  DeviceArray<uint8_t> want_, has_far_share_, owns_far_contact_;
+  DeviceArray<uint8_t> has_far_share_, owns_far_contact_, owner_in_block_;
   PairHistory history_;
   ExclusiveScan scan_;
   long pairs_ = 0, near_ = 0, pool_ = 0, claimed_ = 0;

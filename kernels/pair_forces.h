@@ -147,17 +147,18 @@ __attribute__((noinline)) bool far_slot_contact(const ParticleView p, const Pair
                                          bond_broken, dt, i, j, s, c, c, pc);
 }
 
-constexpr int kPairBlock = 256;  // owners per block (one thread's unit of work)
+constexpr int kPairBlock = kOwnerBlock;  // owners per block (one thread's unit of work)
 constexpr int kPairBatch = 512;  // slots per window, touching slots per simd pass
 
-// CPU: touching slot s of a batch; its owner's force and torque go to out[0..5][c]. A function of
-// its own so that the simd loop calling it holds no local structs (GCC vectorises only then).
+// CPU: touching slot s (owner i) of a batch; its owner's force and torque go to out[0..5][c]. A
+// function of its own so that the simd loop calling it holds no local structs (GCC vectorises
+// only then).
 template <RollingModel Rolling>
 ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView nl,
                                       const PairHistoryView h, const PartnerShareView share,
                                       const PairParams* params, int n_materials, double dt, int s,
-                                      int c, double (*out)[kPairBatch]) {
-  const int i = nl.owner[s], j = nl.partner[s];
+                                      int i, int c, double (*out)[kPairBatch]) {
+  const int j = nl.partner[s];
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
   const PairContactResult pc =
       pair_contact_force<Rolling>(p, i, j, s, d, dot(d, d), h, params, n_materials, dt);
@@ -170,27 +171,29 @@ ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView n
 // kernels/neighbor_list.h) in windows of kPairBatch: (1) the overlap test of every slot of the
 // window in a simd loop, (2) the touching slots gathered in order (contacts that just ended
 // cleared), (3) their forces in a simd loop, (4) the owners' shares added in slot order; then
-// the block's far slots that hold a contact, one by one. The step is bound by memory latency:
-// (2) prefetches the history of the window and the touching slots' partner shares (measured:
-// pair kernel ~1.4x faster on the 50k bed).
+// the far slots in windows: the overlap test in a simd loop, the few contacts one by one, and a
+// slot that starts to touch marked. The step is bound by memory latency: (2) prefetches the
+// history of the window and the touching slots' partner shares (measured: pair kernel ~1.4x
+// faster on the 50k bed). Returns how many far slots it marked.
 // Views by value: locals that the byte stores to `touching` cannot alias.
 template <RollingModel Rolling, bool HasBonds>
 long pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                           const PartnerShareView share, const PairParams* params, int n_materials,
-                          const int32_t* bond_of_slot, const uint8_t* bond_broken,
-                          uint8_t* want, double dt, int i0, int i1) {
+                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
+                          int i0, int i1) {
   double acc[6][kPairBlock] = {};
   double out[6][kPairBatch];
-  int32_t batch[kPairBatch];
+  int32_t batch[kPairBatch], batch_owner[kPairBatch];
   uint8_t overlaps[kPairBatch];
   const int end = nl.start[i1];
+  const uint8_t* own = nl.owner_in_block;  // the owner of slot s is i0 + own[s]
   for (int w0 = nl.start[i0]; w0 < end; w0 += kPairBatch) {
     const int m = end - w0 < kPairBatch ? end - w0 : kPairBatch;
 #pragma omp simd
     for (int k = 0; k < m; ++k) {
-      const int i = nl.owner[w0 + k], j = nl.partner[w0 + k];
-      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[i] + p.radius[j]);
+      const int a = i0 + own[w0 + k], b = nl.partner[w0 + k];
+      const double dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b], dz = p.z[a] - p.z[b];
+      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[a] + p.radius[b]);
     }
     int count = 0;
     for (int k = 0; k < m; k += 8) {  // near slots mostly touch: all their history
@@ -211,13 +214,15 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
         __builtin_prefetch(share.ty + q, 1); __builtin_prefetch(share.tz + q, 1);
       }
       batch[count] = s;  // kept only if touching
+      batch_owner[count] = i0 + own[s];
       count += touch;
     }
 #pragma omp simd
     for (int c = 0; c < count; ++c)
-      batch_contact<Rolling>(p, nl, h, share, params, n_materials, dt, batch[c], c, out);
+      batch_contact<Rolling>(p, nl, h, share, params, n_materials, dt, batch[c], batch_owner[c],
+                             c, out);
     for (int c = 0; c < count; ++c)
-      for (int k = 0; k < 6; ++k) acc[k][nl.owner[batch[c]] - i0] += out[k][c];
+      for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
   }
   // The far slots: contacts go on or end one by one; a slot that starts to touch is marked.
   const int near = nl.far_start[0], far_end = nl.far_start[i1];
@@ -226,44 +231,43 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
     const int m = far_end - w0 < kPairBatch ? far_end - w0 : kPairBatch;
 #pragma omp simd
     for (int k = 0; k < m; ++k) {
-      const int i = nl.owner[w0 + k], j = nl.partner[w0 + k];
-      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[i] + p.radius[j]);
+      const int a = i0 + own[w0 + k], b = nl.partner[w0 + k];
+      const double dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b], dz = p.z[a] - p.z[b];
+      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[a] + p.radius[b]);
     }
     for (int k = 0; k < m; ++k) {
-      const int s = w0 + k, f = s - near, c = nl.far_contact[f];
+      const int s = w0 + k, f = s - near, c = nl.far_contact[f], a = i0 + own[s];
       if (c >= 0) {
-        const int i = nl.owner[s];
         PairContactResult pc;
         if (!far_slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
-                                                 bond_broken, dt, i, nl.partner[s], s, c, pc))
+                                                 bond_broken, dt, a, nl.partner[s], s, c, pc))
           continue;
         const double v[6] = {pc.f.x, pc.f.y, pc.f.z, pc.t_i.x, pc.t_i.y, pc.t_i.z};
-        for (int q = 0; q < 6; ++q) acc[q][i - i0] += v[q];
+        for (int q = 0; q < 6; ++q) acc[q][a - i0] += v[q];
       } else if (overlaps[k] && !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
-        want[f] = 1;
+        nl.far_contact[f] = kStartsContact;
+        nl.owns_far_contact[a] = 1;
         ++wanted;
       }
     }
   }
-  for (int i = i0; i < i1; ++i) {
-    store3(p.fx, p.fy, p.fz, i, Vec3{acc[0][i - i0], acc[1][i - i0], acc[2][i - i0]});
-    store3(p.tx, p.ty, p.tz, i, Vec3{acc[3][i - i0], acc[4][i - i0], acc[5][i - i0]});
+  for (int k = i0; k < i1; ++k) {
+    store3(p.fx, p.fy, p.fz, k, Vec3{acc[0][k - i0], acc[1][k - i0], acc[2][k - i0]});
+    store3(p.tx, p.ty, p.tz, k, Vec3{acc[3][k - i0], acc[4][k - i0], acc[5][k - i0]});
   }
   return wanted;
 }
 #endif
 
-// Returns how many far slots start to touch (marked in want, kernels/neighbor_list.h).
+// Returns how many far slots start to touch (marked kStartsContact, kernels/neighbor_list.h).
 template <RollingModel Rolling, bool HasBonds>
 long compute_pair_forces(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
-                         const int32_t* bond_of_slot, const uint8_t* bond_broken, uint8_t* want,
-                         double dt) {
+                         const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt) {
   const int n = p.n;
   long wanted = 0;
 #if defined(ODEM_OFFLOAD_DEVICE)
-  ODEM_FOR_REDUCE(+ : wanted, p, nl, h, share, params, bond_of_slot, bond_broken, want)
+  ODEM_FOR_REDUCE(+ : wanted, p, nl, h, share, params, bond_of_slot, bond_broken)
   for (int i = 0; i < n; ++i) {
     const int near = nl.far_start[0];
     Vec3 f_i{0.0, 0.0, 0.0}, t_i{0.0, 0.0, 0.0};
@@ -273,7 +277,8 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
         if (c < 0) {  // a far slot without a contact: marked if it starts to touch
           if (particles_overlap(p, i, nl.partner[s]) &&
               !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
-            want[s - near] = 1;
+            nl.far_contact[s - near] = kStartsContact;
+            nl.owns_far_contact[i] = 1;
             ++wanted;
           }
           continue;
@@ -295,33 +300,31 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
   for (int b = 0; b < n_blocks; ++b) {
     const int i0 = b * kPairBlock, i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
     wanted += pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
-                                                      bond_of_slot, bond_broken, want, dt, i0, i1);
+                                                      bond_of_slot, bond_broken, dt, i0, i1);
   }
 #endif
   return wanted;
 }
 
-// The contacts that far slots start at this step, after claim_far_contacts gave them storage:
-// their forces, added to the owner's in slot order (after the kernel's); the marks are cleared.
+// The contacts that far slots start at this step, after claim_far_contacts gave them storage
+// (contacts `first` on): their forces, added to the owner's in slot order (after the kernel's).
 template <RollingModel Rolling, bool HasBonds>
 void start_far_contacts(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                         const PartnerShareView share, const PairParams* params, int n_materials,
-                        const int32_t* bond_of_slot, const uint8_t* bond_broken, uint8_t* want,
+                        const int32_t* bond_of_slot, const uint8_t* bond_broken, int32_t first,
                         double dt) {
   const int n = p.n;
-  ODEM_FOR(p, nl, h, share, params, bond_of_slot, bond_broken, want)
+  ODEM_FOR(p, nl, h, share, params, bond_of_slot, bond_broken)
   for (int i = 0; i < n; ++i) {
     if (!nl.owns_far_contact[i]) continue;
     const int near = nl.far_start[0];
     Vec3 f_i = load3(p.fx, p.fy, p.fz, i), t_i = load3(p.tx, p.ty, p.tz, i);
     for (int s = nl.far_start[i]; s < nl.far_start[i + 1]; ++s) {
-      const int f = s - near;
-      if (!want[f]) continue;
-      want[f] = 0;
-      const int c = nl.far_contact[f];
+      const int c = nl.far_contact[s - near];
       PairContactResult pc;
-      if (!slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
-                                           bond_broken, dt, i, nl.partner[s], s, c, c, pc))
+      if (c < first || !slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials,
+                                                        bond_of_slot, bond_broken, dt, i,
+                                                        nl.partner[s], s, c, c, pc))
         continue;
       f_i += pc.f;
       t_i += pc.t_i;
