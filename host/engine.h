@@ -460,7 +460,7 @@ struct Engine {
     counters.pool_growths += neighbors.pool() > pool;
     start_far_contacts<R, HasBonds>(particles.view(), neighbors.view(), neighbors.history().view(),
                                     shares.view(), params.data(), n_materials, bond_of_slot.data(),
-                                    bonds.view().broken, first, dt);
+                                    bonds.view().broken, first, wanted, dt);
   }
 
   long bond_forces(double dt) { return compute_bond_forces(particles.view(), bonds.view(), bond_params, dt, step); }

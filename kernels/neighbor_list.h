@@ -46,9 +46,13 @@ struct NeighborView {
   int32_t* rev_far_start;     // n + 1: far slots of partner j: rev_far_start[j] .. [j+1]
   int32_t* rev_far_slot;      // the far slots (s - near) of that list
   uint8_t* has_far_share;     // n: 1 once a far slot with partner j holds a contact
-  uint8_t* owns_far_contact;  // n: 1 once a far slot of owner i holds or starts a contact
+  uint8_t* owns_far_contact;  // n: 1 once a far slot of owner i holds a contact, 2 while one
+                              // starts (from the pair kernel until start_far_contacts)
   uint8_t* owner_in_block;    // CPU build: each slot's owner i as i % kOwnerBlock
+  int32_t* claims;            // far slots marked kStartsContact in each chunk of kClaimChunk
 };
+
+constexpr long kClaimChunk = 4096;  // far slots per chunk (one thread) when contacts are claimed
 
 // Owners per block of the CPU pair kernel (kernels/pair_forces.h), which finds the owner of a
 // slot from its block's first owner and owner_in_block.
@@ -119,7 +123,7 @@ class NeighborList {
   // The pool at a build: pool_fraction of the near slots, at least kMinPool, at most the far
   // slots (claim_far_contacts grows it when the far slots start more contacts before the next).
   static constexpr long kMinPool = 64;
-  static constexpr long kClaimChunk = 4096;  // far slots per thread when contacts are claimed
+  static constexpr long kParallelClaims = 1024;  // fewer claims take one CPU thread
   static long pool_capacity(long near, long far, double pool_fraction) {
     const long wanted = static_cast<long>(std::ceil(pool_fraction * static_cast<double>(near)));
     return std::min(far, std::max(kMinPool, wanted));
@@ -171,7 +175,7 @@ class NeighborList {
       });
     }
     const NeighborView nv{start,   far_start, partner, nullptr, nullptr, nullptr,
-                          nullptr, nullptr,   nullptr, nullptr, nullptr};
+                          nullptr, nullptr,   nullptr, nullptr, nullptr, nullptr};
     const long pool = pool_capacity(near_pairs, pairs - near_pairs, pool_fraction);
     const long contacts = near_pairs + pool;
     for (int k = 0; k < PairHistory::kFields; ++k) spare[k].resize(contacts);
@@ -218,6 +222,7 @@ class NeighborList {
     const long far = pairs - near_pairs;
     ODEM_FOR(fc)
     for (long f = 0; f < far; ++f) fc[f] = kNoContact;
+    zero_claims(far);
     build_reverse(n);
     return pairs;
   }
@@ -237,27 +242,26 @@ class NeighborList {
       grow_keeping(touching, old_contacts, contacts);
       pool_ = pool;
     }
-    // In chunks of far slots: the marks of each, their exclusive scan, then the contacts.
+    // By chunks of far slots: the exclusive scan of their marks (counted by the pair kernel),
+    // then the contacts.
     const long far = pairs_ - near_;
     const int chunks = static_cast<int>((far + kClaimChunk - 1) / kClaimChunk);
     const int32_t near = near_;
-    chunk_count_.resize(chunks);
     chunk_offset_.resize(chunks + 1);
     int32_t* count = chunk_count_.data();
     int32_t* offset = chunk_offset_.data();
-    const NeighborView nl = view();
-    ODEM_FOR(nl, count)
-    for (int b = 0; b < chunks; ++b) {
-      const long lo = b * kClaimChunk, hi = lo + kClaimChunk < far ? lo + kClaimChunk : far;
-      int32_t c = 0;
-      for (long f = lo; f < hi; ++f) c += nl.far_contact[f] == kStartsContact;
-      count[b] = c;
-    }
+#if defined(ODEM_OFFLOAD_DEVICE)
     scan_(count, offset, chunks);
+#else
+    offset[0] = 0;  // host memory: a few entries
+    for (int b = 0; b < chunks; ++b) offset[b + 1] = offset[b] + count[b];
+#endif
     const int32_t first = near + static_cast<int32_t>(claimed_);
-    ODEM_FOR(nl, count, offset)
+    const NeighborView nl = view();
+    ODEM_FOR_IF(wanted > kParallelClaims, nl, count, offset)
     for (int b = 0; b < chunks; ++b) {
       if (count[b] == 0) continue;
+      count[b] = 0;
       const long lo = b * kClaimChunk, hi = lo + kClaimChunk < far ? lo + kClaimChunk : far;
       int32_t c = first + offset[b];
       for (long f = lo; f < hi; ++f) {
@@ -276,7 +280,7 @@ class NeighborList {
     return {start_.data(),         far_start_.data(),        partner_.data(),
             rev_start_.data(),     rev_pos_.data(),          far_contact_.data(),
             rev_far_start_.data(), rev_far_slot_.data(),     has_far_share_.data(),
-            owns_far_contact_.data(), owner_in_block_.data()};
+            owns_far_contact_.data(), owner_in_block_.data(), chunk_count_.data()};
   }
   PairHistory& history() { return history_; }
   // The list and its history (checkpoints); adopt_sizes() after they were replaced rebuilds the
@@ -310,6 +314,7 @@ class NeighborList {
     ODEM_FOR_REDUCE(+ : claimed, fc)
     for (long f = 0; f < far; ++f) claimed += fc[f] >= 0;
     claimed_ = claimed;
+    zero_claims(far);
     build_reverse(n);
   }
   // A history of every slot and `touching` (slot order) from a checkpoint of the earlier
@@ -360,6 +365,14 @@ class NeighborList {
   }
 
  private:
+  void zero_claims(long far) {
+    const int chunks = static_cast<int>((far + kClaimChunk - 1) / kClaimChunk);
+    chunk_count_.resize(chunks);
+    int32_t* count = chunk_count_.data();
+    ODEM_FOR(count)
+    for (int b = 0; b < chunks; ++b) count[b] = 0;
+  }
+
   // a of size from grows to size to, keeping its first `from` entries; the new ones are zero.
   template <class T>
   static void grow_keeping(DeviceArray<T>& a, long from, long to) {

@@ -103,6 +103,14 @@ inline void store_partner_share(const PartnerShareView& share, int q, Vec3 f, Ve
   share.tx[q] = t_j.x; share.ty[q] = t_j.y; share.tz[q] = t_j.z;
 }
 
+// Far slot f of owner i starts to touch: marked for claim_far_contacts and start_far_contacts.
+inline void mark_far_contact(const NeighborView& nl, int f, int i) {
+  nl.far_contact[f] = kStartsContact;
+  nl.owns_far_contact[i] = 2;
+  ODEM_ATOMIC_UPDATE
+  nl.claims[f / kClaimChunk] += 1;
+}
+
 inline bool particles_overlap(const ParticleView& p, int i, int j) {
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
   return pair_overlaps(dot(d, d), p.radius[i] + p.radius[j]);
@@ -134,35 +142,24 @@ inline bool slot_contact(const ParticleView p, const PairHistoryView h,
 ODEM_DEVICE_END
 
 #if !defined(ODEM_OFFLOAD_DEVICE)
-// CPU: slot_contact out of line for the few far contacts, so that the block's loops keep
-// their registers and vectorisation.
-template <RollingModel Rolling, bool HasBonds>
-__attribute__((noinline)) bool far_slot_contact(const ParticleView p, const PairHistoryView h,
-                                                const PartnerShareView share,
-                                                const PairParams* params, int n_materials,
-                                                const int32_t* bond_of_slot,
-                                                const uint8_t* bond_broken, double dt, int i,
-                                                int j, int s, int c, PairContactResult& pc) {
-  return slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
-                                         bond_broken, dt, i, j, s, c, c, pc);
-}
-
 constexpr int kPairBlock = kOwnerBlock;  // owners per block (one thread's unit of work)
 constexpr int kPairBatch = 512;  // slots per window, touching slots per simd pass
 
 // CPU: touching slot s (owner i) of a batch; its owner's force and torque go to out[0..5][c]. A
-// function of its own so that the simd loop calling it holds no local structs (GCC vectorises
+// near slot's contact is s and its share at rev_pos[s]; a far slot's (Far) both at its contact.
+// A function of its own so that the simd loop calling it holds no local structs (GCC vectorises
 // only then).
-template <RollingModel Rolling>
+template <RollingModel Rolling, bool Far>
 ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView nl,
                                       const PairHistoryView h, const PartnerShareView share,
                                       const PairParams* params, int n_materials, double dt, int s,
-                                      int i, int c, double (*out)[kPairBatch]) {
+                                      int i, int near, int c, double (*out)[kPairBatch]) {
   const int j = nl.partner[s];
+  const int contact = Far ? nl.far_contact[s - near] : s;
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
   const PairContactResult pc =
-      pair_contact_force<Rolling>(p, i, j, s, d, dot(d, d), h, params, n_materials, dt);
-  store_partner_share(share, nl.rev_pos[s], pc.f, pc.t_j);
+      pair_contact_force<Rolling>(p, i, j, contact, d, dot(d, d), h, params, n_materials, dt);
+  store_partner_share(share, Far ? contact : nl.rev_pos[s], pc.f, pc.t_j);
   out[0][c] = pc.f.x; out[1][c] = pc.f.y; out[2][c] = pc.f.z;
   out[3][c] = pc.t_i.x; out[4][c] = pc.t_i.y; out[5][c] = pc.t_i.z;
 }
@@ -171,8 +168,8 @@ ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView n
 // kernels/neighbor_list.h) in windows of kPairBatch: (1) the overlap test of every slot of the
 // window in a simd loop, (2) the touching slots gathered in order (contacts that just ended
 // cleared), (3) their forces in a simd loop, (4) the owners' shares added in slot order; then
-// the far slots in windows: the overlap test in a simd loop, the few contacts one by one, and a
-// slot that starts to touch marked. The step is bound by memory latency: (2) prefetches the
+// the far slots in windows the same way, where only slots with a contact enter the batch and a
+// slot that starts to touch is marked. The step is bound by memory latency: (2) prefetches the
 // history of the window and the touching slots' partner shares (measured: pair kernel ~1.4x
 // faster on the 50k bed). Returns how many far slots it marked.
 // Views by value: locals that the byte stores to `touching` cannot alias.
@@ -219,8 +216,8 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
     }
 #pragma omp simd
     for (int c = 0; c < count; ++c)
-      batch_contact<Rolling>(p, nl, h, share, params, n_materials, dt, batch[c], batch_owner[c],
-                             c, out);
+      batch_contact<Rolling, false>(p, nl, h, share, params, n_materials, dt, batch[c],
+                                    batch_owner[c], 0, c, out);
     for (int c = 0; c < count; ++c)
       for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
   }
@@ -235,21 +232,27 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
       const double dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b], dz = p.z[a] - p.z[b];
       overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[a] + p.radius[b]);
     }
+    int count = 0;
     for (int k = 0; k < m; ++k) {
-      const int s = w0 + k, f = s - near, c = nl.far_contact[f], a = i0 + own[s];
+      const int s = w0 + k, f = s - near, c = nl.far_contact[f];
+      const bool touch = overlaps[k] && !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
       if (c >= 0) {
-        PairContactResult pc;
-        if (!far_slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
-                                                 bond_broken, dt, a, nl.partner[s], s, c, pc))
-          continue;
-        const double v[6] = {pc.f.x, pc.f.y, pc.f.z, pc.t_i.x, pc.t_i.y, pc.t_i.z};
-        for (int q = 0; q < 6; ++q) acc[q][a - i0] += v[q];
-      } else if (overlaps[k] && !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
-        nl.far_contact[f] = kStartsContact;
-        nl.owns_far_contact[a] = 1;
+        if (share.touching[c] > touch) end_pair_contact(c, c, h, share);  // just ended
+        share.touching[c] = touch;
+        batch[count] = s;  // kept only if touching
+        batch_owner[count] = i0 + own[s];
+        count += touch;
+      } else if (touch) {
+        mark_far_contact(nl, f, i0 + own[s]);
         ++wanted;
       }
     }
+#pragma omp simd
+    for (int c = 0; c < count; ++c)
+      batch_contact<Rolling, true>(p, nl, h, share, params, n_materials, dt, batch[c],
+                                   batch_owner[c], near, c, out);
+    for (int c = 0; c < count; ++c)
+      for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
   }
   for (int k = i0; k < i1; ++k) {
     store3(p.fx, p.fy, p.fz, k, Vec3{acc[0][k - i0], acc[1][k - i0], acc[2][k - i0]});
@@ -277,8 +280,7 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
         if (c < 0) {  // a far slot without a contact: marked if it starts to touch
           if (particles_overlap(p, i, nl.partner[s]) &&
               !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
-            nl.far_contact[s - near] = kStartsContact;
-            nl.owns_far_contact[i] = 1;
+            mark_far_contact(nl, s - near, i);
             ++wanted;
           }
           continue;
@@ -312,11 +314,13 @@ template <RollingModel Rolling, bool HasBonds>
 void start_far_contacts(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                         const PartnerShareView share, const PairParams* params, int n_materials,
                         const int32_t* bond_of_slot, const uint8_t* bond_broken, int32_t first,
-                        double dt) {
+                        long started, double dt) {
   const int n = p.n;
-  ODEM_FOR(p, nl, h, share, params, bond_of_slot, bond_broken)
+  ODEM_FOR_IF(started > NeighborList::kParallelClaims, p, nl, h, share, params, bond_of_slot,
+              bond_broken)
   for (int i = 0; i < n; ++i) {
-    if (!nl.owns_far_contact[i]) continue;
+    if (nl.owns_far_contact[i] != 2) continue;
+    nl.owns_far_contact[i] = 1;
     const int near = nl.far_start[0];
     Vec3 f_i = load3(p.fx, p.fy, p.fz, i), t_i = load3(p.tx, p.ty, p.tz, i);
     for (int s = nl.far_start[i]; s < nl.far_start[i + 1]; ++s) {
