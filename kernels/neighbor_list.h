@@ -52,7 +52,7 @@ struct NeighborView {
   int32_t* claims;            // far slots marked kStartsContact in each chunk of kClaimChunk
 };
 
-constexpr long kClaimChunk = 4096;  // far slots per chunk (one thread) when contacts are claimed
+constexpr long kClaimChunk = 1024;  // far slots per chunk (one device thread) when contacts are claimed
 
 // Owners per block of the CPU pair kernel (kernels/pair_forces.h), which finds the owner of a
 // slot from its block's first owner and owner_in_block.
