@@ -125,8 +125,9 @@ class NeighborList {
   static constexpr long kMinPool = 64;
   static constexpr long kParallelClaims = 1024;  // fewer claims take one CPU thread
   static long pool_capacity(long near, long far, double pool_fraction) {
-    const long wanted = static_cast<long>(std::ceil(pool_fraction * static_cast<double>(near)));
-    return std::min(far, std::max(kMinPool, wanted));
+    const double wanted = std::ceil(pool_fraction * static_cast<double>(near));
+    const long pool = wanted < static_cast<double>(far) ? static_cast<long>(wanted) : far;
+    return std::min(far, std::max(kMinPool, pool));
   }
 
   // Builds the list for particles already sorted by cell (cell c holds storage indices
@@ -452,7 +453,8 @@ class NeighborList {
     }
   }
 
-  // The reverse lists and the flags, from start_, far_start_, partner_ and far_contact_.
+  // The reverse lists and the flags, from start_, far_start_, partner_, far_contact_ and
+  // claimed_.
   void build_reverse(int n) {
     const long far = pairs_ - near_;
 #if !defined(ODEM_OFFLOAD_DEVICE)
@@ -477,6 +479,11 @@ class NeighborList {
     has_far_share_.resize(n);
     owns_far_contact_.resize(n);
     const NeighborView nl = view();
+    if (claimed_ == 0) {  // a build (or a checkpoint without far contacts): no flag is set
+      ODEM_FOR(nl)
+      for (int j = 0; j < n; ++j) nl.has_far_share[j] = nl.owns_far_contact[j] = 0;
+      return;
+    }
     ODEM_FOR(nl)
     for (int j = 0; j < n; ++j) {
       uint8_t any = 0;

@@ -164,6 +164,36 @@ ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView n
   out[3][c] = pc.t_i.x; out[4][c] = pc.t_i.y; out[5][c] = pc.t_i.z;
 }
 
+// CPU: overlaps[k] = whether the pair of slot w0 + k (k < m, owners of the block from i0)
+// overlaps, in one simd loop.
+inline void window_overlaps(const ParticleView& p, const NeighborView& nl, int i0, int w0, int m,
+                            uint8_t* overlaps) {
+  const uint8_t* own = nl.owner_in_block;
+#pragma omp simd
+  for (int k = 0; k < m; ++k) {
+    const int a = i0 + own[w0 + k], b = nl.partner[w0 + k];
+    const double dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b], dz = p.z[a] - p.z[b];
+    overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[a] + p.radius[b]);
+  }
+}
+
+// CPU: the forces of a batch of touching slots (owners batch_owner) in one simd loop, then the
+// owners' shares added to acc (owners from i0) in slot order.
+template <RollingModel Rolling, bool Far>
+ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& nl,
+                                     const PairHistoryView& h, const PartnerShareView& share,
+                                     const PairParams* params, int n_materials, double dt,
+                                     const int32_t* batch, const int32_t* batch_owner, int count,
+                                     int near, int i0, double (*acc)[kPairBlock]) {
+  double out[6][kPairBatch];
+#pragma omp simd
+  for (int c = 0; c < count; ++c)
+    batch_contact<Rolling, Far>(p, nl, h, share, params, n_materials, dt, batch[c],
+                                batch_owner[c], near, c, out);
+  for (int c = 0; c < count; ++c)
+    for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
+}
+
 // CPU: the owners i0 .. i1 (one block), their near slots (a contiguous range for the block,
 // kernels/neighbor_list.h) in windows of kPairBatch: (1) the overlap test of every slot of the
 // window in a simd loop, (2) the touching slots gathered in order (contacts that just ended
@@ -179,19 +209,13 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
                           const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
                           int i0, int i1) {
   double acc[6][kPairBlock] = {};
-  double out[6][kPairBatch];
   int32_t batch[kPairBatch], batch_owner[kPairBatch];
   uint8_t overlaps[kPairBatch];
   const int end = nl.start[i1];
   const uint8_t* own = nl.owner_in_block;  // the owner of slot s is i0 + own[s]
   for (int w0 = nl.start[i0]; w0 < end; w0 += kPairBatch) {
     const int m = end - w0 < kPairBatch ? end - w0 : kPairBatch;
-#pragma omp simd
-    for (int k = 0; k < m; ++k) {
-      const int a = i0 + own[w0 + k], b = nl.partner[w0 + k];
-      const double dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b], dz = p.z[a] - p.z[b];
-      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[a] + p.radius[b]);
-    }
+    window_overlaps(p, nl, i0, w0, m, overlaps);
     int count = 0;
     for (int k = 0; k < m; k += 8) {  // near slots mostly touch: all their history
       const int s = w0 + k;
@@ -214,24 +238,15 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
       batch_owner[count] = i0 + own[s];
       count += touch;
     }
-#pragma omp simd
-    for (int c = 0; c < count; ++c)
-      batch_contact<Rolling, false>(p, nl, h, share, params, n_materials, dt, batch[c],
-                                    batch_owner[c], 0, c, out);
-    for (int c = 0; c < count; ++c)
-      for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
+    batch_forces<Rolling, false>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
+                                 count, 0, i0, acc);
   }
   // The far slots: contacts go on or end one by one; a slot that starts to touch is marked.
   const int near = nl.far_start[0], far_end = nl.far_start[i1];
   long wanted = 0;
   for (int w0 = nl.far_start[i0]; w0 < far_end; w0 += kPairBatch) {
     const int m = far_end - w0 < kPairBatch ? far_end - w0 : kPairBatch;
-#pragma omp simd
-    for (int k = 0; k < m; ++k) {
-      const int a = i0 + own[w0 + k], b = nl.partner[w0 + k];
-      const double dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b], dz = p.z[a] - p.z[b];
-      overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[a] + p.radius[b]);
-    }
+    window_overlaps(p, nl, i0, w0, m, overlaps);
     int count = 0;
     for (int k = 0; k < m; ++k) {
       const int s = w0 + k, f = s - near, c = nl.far_contact[f];
@@ -247,12 +262,8 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
         ++wanted;
       }
     }
-#pragma omp simd
-    for (int c = 0; c < count; ++c)
-      batch_contact<Rolling, true>(p, nl, h, share, params, n_materials, dt, batch[c],
-                                   batch_owner[c], near, c, out);
-    for (int c = 0; c < count; ++c)
-      for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
+    batch_forces<Rolling, true>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
+                                count, near, i0, acc);
   }
   for (int k = i0; k < i1; ++k) {
     store3(p.fx, p.fy, p.fz, k, Vec3{acc[0][k - i0], acc[1][k - i0], acc[2][k - i0]});

@@ -117,6 +117,7 @@ TEST(CaseFile, BaseCaseReadsAllValues) {
   EXPECT_DOUBLE_EQ(c.domain_max.z, 0.2);
   EXPECT_EQ(c.rolling, RollingModel::epsd2);
   EXPECT_DOUBLE_EQ(c.skin, 0.0);
+  EXPECT_DOUBLE_EQ(c.contact_pool, 0.125);
   EXPECT_FALSE(c.strict);
 
   ASSERT_EQ(c.materials.size(), 2u);
@@ -292,6 +293,9 @@ std::vector<BadCase> bad_cases() {
       {"negative skin",
        with("dt = 1e-7", "dt = 1e-7\nskin = -1e-3"),
        {"simulation.skin = -0.001: must be >= 0"}},
+      {"negative contact pool",
+       with("dt = 1e-7", "dt = 1e-7\ncontact_pool = -0.5"),
+       {"simulation.contact_pool = -0.5: must be >= 0"}},
       {"infinite dt", with("dt = 1e-7", "dt = inf"), {"simulation.dt = inf: must be finite"}},
       {"strict not a boolean",
        with("dt = 1e-7", "dt = 1e-7\nstrict = \"yes\""),
@@ -514,13 +518,15 @@ TEST(CaseFile, SnapshotAsParticleFile) {
 TEST(CaseFile, OverridesReplaceAndAddKeys) {
   const SimulationConfig c =
       load(kBase, {"simulation.dt=2e-7", "output.dir=\"x\"", "particles.0.velocity=[[0,0,-1]]",
-                   "domain.max.2=0.3", "simulation.skin=1e-3", "name = \"renamed\""});
+                   "domain.max.2=0.3", "simulation.skin=1e-3", "simulation.contact_pool=0.5",
+                   "name = \"renamed\""});
   EXPECT_DOUBLE_EQ(c.dt, 2e-7);
   EXPECT_EQ(c.output.dir, "x");
   EXPECT_DOUBLE_EQ(c.particles.velocity[2].z, -1.0);
   EXPECT_DOUBLE_EQ(c.domain_max.z, 0.3);
   EXPECT_DOUBLE_EQ(c.domain_max.y, 0.1);
   EXPECT_DOUBLE_EQ(c.skin, 1e-3);
+  EXPECT_DOUBLE_EQ(c.contact_pool, 0.5);
   EXPECT_EQ(c.case_name, "renamed");
 }
 
