@@ -14,6 +14,11 @@ half the skin) and any other --set key (--axis), on:
              diameter D_c, the penetration depth delta and the broken bonds against a reference
              run at a quarter of the smallest dt (engine's skin); the RMS distance of the final
              projectile-grain positions from the reference (in grain diameters) is reported too.
+             With --ensemble N every crater setting and the reference run N times, member k
+             with the projectile's centre moved sideways by up to --ensemble-offset (k = 0 not
+             moved): an impact is chaotic, so a setting's error is then the relative
+             difference of its ensemble means from the reference's, given with its standard
+             error, and "within the tolerance" means error + 2 standard errors below it.
 
 Writes OUT/dt_sweep.csv, OUT/dt_sweep.md and OUT/dt_sweep.png (stepping wall time, or with
 --cost cpu the CPU time of one-thread runs, against error,
@@ -155,6 +160,54 @@ def relative(a, b):
     return abs(a - b) / abs(b) if b else (0.0 if a == b else math.inf)
 
 
+CRATER_METRICS = ("D_c", "delta", "broken_bonds")
+
+
+def member_offsets(case, members, radius):
+    """--set values of ensemble member k (< members): the projectile's centre moved on a
+    golden-angle spiral of radius `radius` (member 0 where the case puts it)."""
+    with open(case, "rb") as f:
+        centre = tomllib.load(f)["agglomerate"][0]["center"]
+    sets = [{}]
+    for k in range(1, members):
+        r, a = radius * math.sqrt(k / (members - 1)), k * math.pi * (3 - math.sqrt(5))
+        moved = [centre[0] + r * math.cos(a), centre[1] + r * math.sin(a), centre[2]]
+        sets.append({"agglomerate.0.center": "[" + ", ".join(repr(x) for x in moved) + "]"})
+    return sets
+
+
+def mean_and_error(values):
+    """Mean and its standard error (NaN with fewer than two finite values)."""
+    v = [x for x in values if math.isfinite(x)]
+    if not v:
+        return math.nan, math.nan
+    m = sum(v) / len(v)
+    if len(v) < 2:
+        return m, math.nan
+    return m, math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1) / len(v))
+
+
+def crater_ensemble_metrics(members, references):
+    """Ensemble means of the crater metrics, the relative difference of each from the
+    reference ensemble's (metric_error) and its standard error (metric_se); error = the largest
+    difference, error_bound = the largest difference + 2 standard errors."""
+    m = {"members": len(members)}
+    errors, bounds = [], []
+    for k in CRATER_METRICS:
+        mean, se = mean_and_error([float(crater_values(r)[k]) for r in members])
+        ref, ref_se = mean_and_error([float(crater_values(r)[k]) for r in references])
+        m[k], m[k + "_se"] = mean, se
+        if math.isnan(ref) or ref == 0:
+            continue  # a metric the reference lacks (no crater yet) is left out
+        m[k + "_error"] = abs(mean - ref) / abs(ref)
+        m[k + "_error_se"] = math.sqrt(se ** 2 + ref_se ** 2) / abs(ref)
+        errors.append(m[k + "_error"])
+        bounds.append(m[k + "_error"] + 2 * m[k + "_error_se"])
+    m["error"] = max(errors) if errors else math.nan
+    m["error_bound"] = max(bounds) if bounds else math.nan
+    return m
+
+
 def crater_metrics(case, run, reference):
     v, ref = crater_values(run), crater_values(reference)
     m = {"D_c": v["D_c"], "delta": v["delta"], "broken_bonds": v["broken_bonds"],
@@ -215,12 +268,26 @@ def sweep_scene(name, args, rows, spread):
         return r
 
     reference = None
+    ensemble = family == "crater" and args.ensemble > 1
+    members = member_offsets(case, args.ensemble, args.ensemble_offset) if ensemble else [{}]
+
+    def run_members(tag, sets):
+        """The runs of one setting, one per ensemble member; stops at the first that fails."""
+        runs = []
+        for k, moved in enumerate(members):
+            runs.append(run_one(tag + (f"_m{k}" if ensemble else ""), {**sets, **moved}))
+            if runs[-1].exit_code != 0:
+                break
+        return runs
+
     if family == "crater":
         dt_ref = min(fractions) * dt_max / 4
-        reference = run_one("reference", {"simulation.dt": repr(dt_ref)})
-        if reference.exit_code != 0:
+        references = run_members("reference", {"simulation.dt": repr(dt_ref)})
+        if references[-1].exit_code != 0:
             raise SystemExit(f"dt_sweep: the reference run of {name} failed")
-        print(f"  reference dt {dt_ref:.3g} s: {reference.summary[args.cost_key]:.1f} s", flush=True)
+        reference = references[0]
+        cost = sum(r.summary[args.cost_key] for r in references) / len(references)
+        print(f"  reference dt {dt_ref:.3g} s: {cost:.1f} s a run, {len(references)} run(s)", flush=True)
         if args.twin:
             # The reference again with dt changed by 1e-4: a granular impact is chaotic, so this
             # twin's "error" is the spread no dt can bring the metrics below.
@@ -239,14 +306,20 @@ def sweep_scene(name, args, rows, spread):
         dt = fraction * dt_max
         sets = {"simulation.dt": repr(dt), "simulation.skin": repr(skin), **dict(others)}
         tag = f"dt{fraction:g}_skin{skin:g}" + "".join(f"_{k}={v}" for k, v in others)
-        r = run_one(tag, sets)
+        runs = run_members(tag, sets)
+        r = runs[-1]
         row = {"scene": name, "dt": dt, "dt_fraction": fraction, "skin": skin,
-               **dict(others), "exit_code": r.exit_code, "elapsed_seconds": r.elapsed}
+               **dict(others), "exit_code": r.exit_code,
+               "elapsed_seconds": sum(x.elapsed for x in runs) / len(runs)}
         if r.exit_code == 0:
             s = r.summary
-            row.update({"steps": s["steps"], "wall_seconds": s[args.cost_key],
+            row.update({"steps": s["steps"],
+                        "wall_seconds": sum(x.summary[args.cost_key] for x in runs) / len(runs),
                         "rebuilds": s["counts"]["neighbour_rebuilds"]})
-            row.update(FAMILY[family](case, r, reference))
+            if ensemble:
+                row.update(crater_ensemble_metrics(runs, references))
+            else:
+                row.update(FAMILY[family](case, r, reference))
         else:
             row.update({"error": math.inf, "note": r.guard_message()[:80]})
         print(f"  {tag}: error {row['error']:.3g}, stepping {row.get('wall_seconds', math.nan):.3g} s",
@@ -268,7 +341,9 @@ def pareto(rows):
 
 
 def cheapest(rows, tolerance):
-    within = [r for r in rows if r["error"] <= tolerance and "wall_seconds" in r]
+    """The cheapest row within the tolerance; an ensemble row must be within it by its error
+    plus two standard errors."""
+    within = [r for r in rows if r.get("error_bound", r["error"]) <= tolerance and "wall_seconds" in r]
     return min(within, key=lambda r: r["wall_seconds"]) if within else None
 
 
@@ -290,8 +365,9 @@ def write_outputs(rows, limits, spread, args):
              f"wall = stepping seconds (summary.json {args.cost_key}).", ""]
     for name, (dt_max, limiting) in limits.items():
         scene_rows = [r for r in rows if r["scene"] == name]
-        metrics = [k for k in fields if k.endswith("_error") or k in ("D_c", "delta", "broken_bonds",
-                                                                      "position_rms_diameters")]
+        metrics = [k for k in fields if k.endswith(("_error", "_se")) or
+                   k in ("D_c", "delta", "broken_bonds", "position_rms_diameters", "members",
+                         "error_bound")]
         metrics = [k for k in metrics if any(k in r for r in scene_rows)]
         front = pareto(scene_rows)
         lines += [f"## {name}", "", f"Recommended dt <= {dt_max:.3g} s ({limiting}).", "",
@@ -382,10 +458,20 @@ def main():
     p.add_argument("--twin", action="store_true",
                    help="crater: also run the reference at dt x (1 + 1e-4): the chaotic spread of the "
                         "metrics, which no dt can go below (as much time as the reference)")
+    p.add_argument("--ensemble", type=int, default=1, metavar="N",
+                   help="crater: run the reference and every setting N times, the projectile moved "
+                        "sideways (--ensemble-offset), and compare ensemble means (default 1)")
+    p.add_argument("--ensemble-offset", type=float, default=5e-4, metavar="M",
+                   help="crater: the largest sideways move of the projectile's centre in an "
+                        "ensemble (m; default 5e-4, half a grain diameter)")
     p.add_argument("--smoke", action="store_true",
                    help="tiny settings: two dt per scene, one skin, crater to 0.4 ms")
     args = p.parse_args()
     args.cost_key = "cpu_seconds" if args.cost == "cpu" else "wall_seconds"
+    if args.ensemble < 1:
+        p.error("--ensemble must be at least 1")
+    if args.ensemble_offset < 0:
+        p.error("--ensemble-offset must be >= 0")
     scenes = args.scenes.split(",")
     for s in scenes:
         if s not in SCENES:
