@@ -167,7 +167,11 @@ def member_offsets(case, members, radius):
     """--set values of ensemble member k (< members): the projectile's centre moved on a
     golden-angle spiral of radius `radius` (member 0 where the case puts it)."""
     with open(case, "rb") as f:
-        centre = tomllib.load(f)["agglomerate"][0]["center"]
+        agglomerates = tomllib.load(f).get("agglomerate", [])
+    if not agglomerates or "center" not in agglomerates[0]:
+        raise SystemExit(f"dt_sweep: --ensemble moves the projectile, but {case} has no "
+                         "[[agglomerate]] with a center")
+    centre = agglomerates[0]["center"]
     sets = [{}]
     for k in range(1, members):
         r, a = radius * math.sqrt(k / (members - 1)), k * math.pi * (3 - math.sqrt(5))
@@ -254,6 +258,8 @@ def sweep_scene(name, args, rows, spread):
     if family == "crater":
         base = {"simulation.end_time": repr(args.end_time), "simulation.stop_kinetic_energy": "0.0",
                 "analysis.figures": "false", "output.snapshot_every": "0.0"}
+    ensemble = family == "crater" and args.ensemble > 1
+    members = member_offsets(case, args.ensemble, args.ensemble_offset) if ensemble else [{}]
     scratch = args.out / "runs" / name
     shutil.rmtree(scratch, ignore_errors=True)
     dt_max, limiting = odem_runs.dt_limit(args.odem, case, base, scratch / "probe")
@@ -268,8 +274,6 @@ def sweep_scene(name, args, rows, spread):
         return r
 
     reference = None
-    ensemble = family == "crater" and args.ensemble > 1
-    members = member_offsets(case, args.ensemble, args.ensemble_offset) if ensemble else [{}]
 
     def run_members(tag, sets):
         """The runs of one setting, one per ensemble member; stops at the first that fails."""

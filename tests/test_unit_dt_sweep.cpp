@@ -1,0 +1,118 @@
+// perf/dt_sweep.py --ensemble: the statistics of ensemble means (checked against values worked
+// out by hand from the definitions: mean, standard error s / sqrt(n), the relative difference of
+// two means and its standard error sqrt(se_a^2 + se_b^2) / |mean_b|), the members' sideways
+// moves, and the refusal of bad options and of a case without a projectile.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kPython = "/usr/bin/python3";
+const std::string kPerf = std::string(ODEM_SOURCE_DIR) + "/perf";
+
+// Runs `command` with stdout + stderr in `output`; returns its exit status.
+int run(const std::string& command, std::string& output) {
+  const fs::path log = fs::temp_directory_path() / ("odem_dt_sweep_test_" + std::to_string(getpid()));
+  const int status = std::system((command + " > '" + log.string() + "' 2>&1").c_str());
+  std::ifstream f(log);
+  std::stringstream s;
+  s << f.rdbuf();
+  output = s.str();
+  fs::remove(log);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class DtSweep : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (std::system((kPython + " -c 'import tomllib' >/dev/null 2>&1").c_str()) != 0)
+      GTEST_SKIP() << kPython << " with tomllib (Python >= 3.11) is needed";
+  }
+};
+
+// Three members with D_c 1, 2, 3 mm against two reference impacts with 2 and 4 mm: mean 2 mm,
+// se 1/sqrt(3) mm; reference mean 3 mm, se 1 mm; error 1/3, its se sqrt(1/3 + 1) / 3 = 0.3849,
+// bound 1/3 + 2 x 0.3849. Broken bonds 5, 5, 5 against 4, 6: error 0, se 1/5. A metric the
+// reference lacks (delta null in every reference) is left out.
+TEST_F(DtSweep, EnsembleMeansAndStandardErrors) {
+  const std::string script = R"(
+import math, sys, tempfile
+from pathlib import Path
+sys.path.insert(0, ")" + kPerf + R"(")
+import dt_sweep, odem_runs
+root = Path(tempfile.mkdtemp())
+def fake(k, d_c, delta, broken):
+    out = root / f"run{k}"
+    (out / "crater").mkdir(parents=True)
+    (out / "crater" / "projectile_grains.csv").write_text("id,x,y,z,radius\n")
+    summary = {"crater": {"diameter": d_c, "penetration_depth": delta},
+               "counts": {"broken_bonds": broken}}
+    return odem_runs.Run(0, "", 0.0, out, summary)
+members = [fake(0, 1e-3, 1e-3, 5), fake(1, 2e-3, 2e-3, 5), fake(2, 3e-3, 3e-3, 5)]
+refs = [fake(3, 2e-3, None, 4), fake(4, 4e-3, None, 6)]
+m = dt_sweep.crater_ensemble_metrics(members, refs)
+close = lambda a, b: abs(a - b) < 1e-12 * max(1.0, abs(b))
+assert m["members"] == 3, m
+assert close(m["D_c"], 2e-3) and close(m["D_c_se"], 1e-3 / math.sqrt(3)), m
+assert close(m["D_c_error"], 1 / 3), m
+assert close(m["D_c_error_se"], math.sqrt(1 / 3 + 1) / 3), m
+assert close(m["broken_bonds_error"], 0.0) and close(m["broken_bonds_error_se"], 0.2), m
+assert "delta_error" not in m, m
+assert close(m["error"], 1 / 3), m
+assert close(m["error_bound"], 1 / 3 + 2 * math.sqrt(1 / 3 + 1) / 3), m
+print("ok")
+)";
+  std::string out;
+  ASSERT_EQ(run(kPython + " -c '" + script + "'", out), 0) << out;
+  EXPECT_NE(out.find("ok"), std::string::npos) << out;
+}
+
+// Member 0 keeps the case's centre; the others are moved sideways (z kept), to distinct places
+// no farther than the offset, the last by exactly the offset.
+TEST_F(DtSweep, EnsembleMembersMoveTheProjectileSideways) {
+  const std::string script = R"(
+import math, sys, tempfile
+from pathlib import Path
+sys.path.insert(0, ")" + kPerf + R"(")
+import dt_sweep
+case = Path(tempfile.mkdtemp()) / "case.toml"
+case.write_text("[[agglomerate]]\ncenter = [0.001, -0.002, 0.01]\n")
+sets = dt_sweep.member_offsets(case, 6, 5e-4)
+assert len(sets) == 6 and sets[0] == {}, sets
+moved = [[float(x) for x in s["agglomerate.0.center"].strip("[]").split(",")] for s in sets[1:]]
+shift = [math.hypot(c[0] - 0.001, c[1] + 0.002) for c in moved]
+assert all(c[2] == 0.01 for c in moved), moved
+assert all(0 < d <= 5e-4 * (1 + 1e-12) for d in shift), shift
+assert abs(shift[-1] - 5e-4) < 1e-15, shift
+assert len({(round(c[0], 12), round(c[1], 12)) for c in moved}) == 5, moved
+print("ok")
+)";
+  std::string out;
+  ASSERT_EQ(run(kPython + " -c '" + script + "'", out), 0) << out;
+  EXPECT_NE(out.find("ok"), std::string::npos) << out;
+}
+
+TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
+  const std::string sweep = kPython + " '" + kPerf + "/dt_sweep.py' --odem /nonexistent/odem";
+  std::string out;
+  EXPECT_EQ(run(sweep + " --ensemble 0 --out " + fs::temp_directory_path().string(), out), 2) << out;
+  EXPECT_NE(out.find("--ensemble must be at least 1"), std::string::npos) << out;
+  EXPECT_EQ(run(sweep + " --ensemble-offset -1 --out " + fs::temp_directory_path().string(), out), 2) << out;
+  EXPECT_NE(out.find("--ensemble-offset must be >= 0"), std::string::npos) << out;
+  // A case without a projectile: refused before any run (the odem given does not exist).
+  const fs::path dir = fs::temp_directory_path() / ("odem_dt_sweep_case_" + std::to_string(getpid()));
+  EXPECT_NE(run(sweep + " --scenes crater --ensemble 2 --crater-case '" + std::string(ODEM_SOURCE_DIR) +
+                    "/perf/cases/chung_ooi_test1.toml' --out '" + dir.string() + "'", out), 0) << out;
+  EXPECT_NE(out.find("has no [[agglomerate]] with a center"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+}  // namespace
