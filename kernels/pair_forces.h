@@ -21,7 +21,8 @@
 //   CPU build      per block of owners, the touching near slots are first gathered into a small
 //                  batch, then the batch is computed in one `simd` loop (AVX lanes instead of a
 //                  chain of dependent square roots and divisions per contact, no branch on "in
-//                  contact"); the block's few far contacts follow one by one.
+//                  contact"); then the block's far slots that hold a contact, batched the
+//                  same way.
 // Both sum each owner's forces in the same order (near slots, then far slots, each in slot
 // order): the results agree bitwise.
 #pragma once
@@ -241,7 +242,8 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
     batch_forces<Rolling, false>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
                                  count, 0, i0, acc);
   }
-  // The far slots: contacts go on or end one by one; a slot that starts to touch is marked.
+  // The far slots: those with a contact go into the batch (or end), a slot that starts to
+  // touch is marked.
   const int near = nl.far_start[0], far_end = nl.far_start[i1];
   long wanted = 0;
   for (int w0 = nl.far_start[i0]; w0 < far_end; w0 += kPairBatch) {

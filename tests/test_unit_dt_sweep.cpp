@@ -36,6 +36,12 @@ class DtSweep : public ::testing::Test {
     if (std::system((kPython + " -c 'import tomllib' >/dev/null 2>&1").c_str()) != 0)
       GTEST_SKIP() << kPython << " with tomllib (Python >= 3.11) is needed";
   }
+  // Runs a Python script (its asserts are the checks) that ends by printing "ok".
+  static void expect_script_passes(const std::string& script) {
+    std::string out;
+    ASSERT_EQ(run(kPython + " -c '" + script + "'", out), 0) << out;
+    EXPECT_NE(out.find("ok"), std::string::npos) << out;
+  }
 };
 
 // Three members with D_c 1, 2, 3 mm against two reference impacts with 2 and 4 mm: mean 2 mm,
@@ -70,9 +76,7 @@ assert close(m["error"], 1 / 3), m
 assert close(m["error_bound"], 1 / 3 + 2 * math.sqrt(1 / 3 + 1) / 3), m
 print("ok")
 )";
-  std::string out;
-  ASSERT_EQ(run(kPython + " -c '" + script + "'", out), 0) << out;
-  EXPECT_NE(out.find("ok"), std::string::npos) << out;
+  expect_script_passes(script);
 }
 
 // Member 0 keeps the case's centre; the others are moved sideways (z kept), to distinct places
@@ -95,9 +99,7 @@ assert abs(shift[-1] - 5e-4) < 1e-15, shift
 assert len({(round(c[0], 12), round(c[1], 12)) for c in moved}) == 5, moved
 print("ok")
 )";
-  std::string out;
-  ASSERT_EQ(run(kPython + " -c '" + script + "'", out), 0) << out;
-  EXPECT_NE(out.find("ok"), std::string::npos) << out;
+  expect_script_passes(script);
 }
 
 TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
