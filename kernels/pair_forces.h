@@ -195,6 +195,29 @@ ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& 
     for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
 }
 
+// CPU: prefetches (into L1) the partner state of the particles that block i0 .. i1 reaches
+// first: those from *fetched_to up to its highest partner; *fetched_to moves past them. A
+// thread's owners come in storage order and their partners lie within about one layer of cells
+// around them, so this is the leading edge of the partner window: one stretch of storage per
+// block. Without it a particle's state is first read as someone's partner, 12 scattered misses
+// that go to memory once the bed is larger than the last-level cache (perf/RESULTS.md: the
+// 200k bed's pair kernel 1.2x faster; the 50k bed, which fits, unchanged).
+inline void prefetch_partner_window(const ParticleView& p, const NeighborView& nl, int i0, int i1,
+                                    int* fetched_to) {
+  int hi = i1 - 1;
+  for (int s = nl.start[i0]; s < nl.start[i1]; ++s) hi = nl.partner[s] > hi ? nl.partner[s] : hi;
+  for (int s = nl.far_start[i0]; s < nl.far_start[i1]; ++s)
+    hi = nl.partner[s] > hi ? nl.partner[s] : hi;
+  const int from = *fetched_to > i0 ? *fetched_to : i0;
+  for (int k = from & ~7; k <= hi; k += 8) {  // 8 doubles a cache line
+    const double* fields[] = {p.x,  p.y,  p.z,  p.radius, p.vx,      p.vy,
+                              p.vz, p.wx, p.wy, p.wz,     p.inv_mass};
+    for (const double* a : fields) __builtin_prefetch(a + k, 0, 3);
+    if ((k & 15) == 0) __builtin_prefetch(p.material + k, 0, 3);  // 16 int32 a line
+  }
+  *fetched_to = hi + 1 > from ? hi + 1 : from;
+}
+
 // CPU: the owners i0 .. i1 (one block), their near slots (a contiguous range for the block,
 // kernels/neighbor_list.h) in windows of kPairBatch: (1) the overlap test of every slot of the
 // window in a simd loop, (2) the touching slots gathered in order (contacts that just ended
@@ -202,13 +225,15 @@ ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& 
 // the far slots in windows the same way, where only slots with a contact enter the batch and a
 // slot that starts to touch is marked. The step is bound by memory latency: (2) prefetches the
 // history of the window and the touching slots' partner shares (measured: pair kernel ~1.4x
-// faster on the 50k bed). Returns how many far slots it marked.
+// faster on the 50k bed), and the partners' state is fetched ahead (prefetch_partner_window).
+// Returns how many far slots it marked.
 // Views by value: locals that the byte stores to `touching` cannot alias.
 template <RollingModel Rolling, bool HasBonds>
 long pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                           const PartnerShareView share, const PairParams* params, int n_materials,
                           const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
-                          int i0, int i1) {
+                          int i0, int i1, int* fetched_to) {
+  prefetch_partner_window(p, nl, i0, i1, fetched_to);
   double acc[6][kPairBlock] = {};
   int32_t batch[kPairBatch], batch_owner[kPairBatch];
   uint8_t overlaps[kPairBatch];
@@ -311,11 +336,16 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
   }
 #else
   const int n_blocks = (n + kPairBlock - 1) / kPairBlock;
-#pragma omp parallel for schedule(static) reduction(+ : wanted)
-  for (int b = 0; b < n_blocks; ++b) {
-    const int i0 = b * kPairBlock, i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
-    wanted += pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
-                                                      bond_of_slot, bond_broken, dt, i0, i1);
+#pragma omp parallel reduction(+ : wanted)
+  {
+    int fetched_to = 0;  // this thread's partner prefetch has reached this storage index
+#pragma omp for schedule(static)
+    for (int b = 0; b < n_blocks; ++b) {
+      const int i0 = b * kPairBlock, i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
+      wanted += pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
+                                                        bond_of_slot, bond_broken, dt, i0, i1,
+                                                        &fetched_to);
+    }
   }
 #endif
   return wanted;
