@@ -4,37 +4,59 @@
 # (preset asan), except the tests labelled `long` (the crater impacts: several times slower
 # there; tests/CMakeLists.txt); the case reader is fuzzed for 60 s (preset fuzz, tests/fuzz/);
 # the nvptx (GPU) builds, clang-16 and GCC 12, are compiled.
+# A failure does not stop the run: every failed step, and the failed tests with their output,
+# are listed again at the end, where a CI log's tail shows them.
 # Usage: bash tests/run_all.sh [--no-nvptx]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tests/setup.sh
 jobs=$(nproc)
-status=0
+failed=()  # the steps that failed, in order
+
+# ctest of one preset; on failure, the names of the failed tests are kept for the summary.
+run_ctest() {
+  local preset=$1
+  echo "=== test ${preset} ==="
+  ctest --preset "$preset" -j "$jobs" --timeout 900 || failed+=("test ${preset}")
+}
+
 for preset in none host-device; do
   echo "=== build ${preset} ==="
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"
-  echo "=== test ${preset} ==="
-  ctest --preset "$preset" -j "$jobs" --timeout 900 || status=1
+  run_ctest "$preset"
 done
 echo "=== the two builds agree (tests/compare_builds.sh) ==="
-bash tests/compare_builds.sh build/none/odem build/host-device/odem || status=1
+bash tests/compare_builds.sh build/none/odem build/host-device/odem || failed+=("compare builds")
 echo "=== build asan (AddressSanitizer + UndefinedBehaviorSanitizer, CPU) ==="
 cmake --preset asan >/dev/null
 cmake --build --preset asan -j "$jobs"
-echo "=== test asan (without the label long) ==="
-ctest --preset asan -j "$jobs" --timeout 900 || status=1
+run_ctest asan
 echo "=== fuzz the case-file reader for 60 s (tests/fuzz/run_fuzz.sh) ==="
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$jobs"
-bash tests/fuzz/run_fuzz.sh build/fuzz/tests/fuzz/fuzz_case_file 60 || status=1
+bash tests/fuzz/run_fuzz.sh build/fuzz/tests/fuzz/fuzz_case_file 60 || failed+=("fuzz")
 if [ "${1:-}" != "--no-nvptx" ]; then
   for preset in nvptx nvptx-gcc; do
     echo "=== compile ${preset} ==="
     cmake --preset "$preset" -DODEM_TESTS=OFF >/dev/null
-    cmake --build --preset "$preset" -j "$jobs" || status=1
-    "build/${preset}/odem" info || status=1
+    { cmake --build --preset "$preset" -j "$jobs" && "build/${preset}/odem" info; } ||
+      failed+=("compile ${preset}")
   done
 fi
-[ $status -eq 0 ] && echo "all tests passed" || echo "SOME TESTS FAILED"
-exit $status
+if [ ${#failed[@]} -eq 0 ]; then
+  echo "all tests passed"
+  exit 0
+fi
+# The failed tests once more, one at a time, with their output (ctest's own list scrolled away
+# above): a test that passes here is flaky, which is a failure all the same.
+for preset in none host-device asan; do
+  log="build/${preset}/Testing/Temporary/LastTestsFailed.log"
+  [[ " ${failed[*]} " == *" test ${preset} "* && -f "$log" ]] || continue
+  echo "=== failed in ${preset}: $(cut -d: -f2 "$log" | tr '\n' ' '); run again one at a time ==="
+  ctest --preset "$preset" --rerun-failed --output-on-failure --timeout 900 2>&1 | tail -n 60 || true
+done
+[[ " ${failed[*]} " != *" fuzz "* ]] || ls -l build/fuzz/findings || true  # the failing inputs
+printf 'FAILED: %s\n' "${failed[@]}"
+echo "SOME TESTS FAILED"
+exit 1

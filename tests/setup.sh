@@ -4,6 +4,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   clang-16 libomp-16-dev clang-tools-16          # host-device and nvptx offload builds
+  libclang-rt-16-dev                             # clang-16's sanitizer and libFuzzer runtimes (fuzz preset)
   gcc-12-offload-nvptx                           # the GCC nvptx build (nvptx-gcc preset)
   libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
