@@ -41,7 +41,7 @@ ODEM_ALWAYS_INLINE double assemble_particle(const ParticleView p, const Neighbor
     t += Vec3{share.tx[k], share.ty[k], share.tz[k]};
   }
   for (int k = nl.rev_far_start[i]; nl.has_far_share[i] && k < nl.rev_far_start[i + 1]; ++k) {
-    const int c = nl.far_contact[nl.rev_far_slot[k]];
+    const int c = ~nl.rev_far_entry[k];  // >= 0 for a far slot that holds contact c
     if (c < 0) continue;
     f += Vec3{share.fx[c], share.fy[c], share.fz[c]};
     t += Vec3{share.tx[c], share.ty[c], share.tz[c]};

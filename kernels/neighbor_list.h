@@ -19,8 +19,9 @@
 // slot order, one for each region: the force kernel writes the partner's share of near slot s
 // at rev_pos[s], its place in the near list, so that the assembly sums each particle's near
 // shares from one contiguous range rev_start[j] .. rev_start[j+1]; a far slot's share is at its
-// contact, and the far list names the slots (rev_far_slot). No atomics, and the result does not
-// depend on thread count or device.
+// contact, and the far list names the slots, or the contact itself once the slot has claimed
+// one (rev_far_entry: the assembly then reads it in place, with no lookup in far_contact). No
+// atomics, and the result does not depend on thread count or device.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -44,7 +45,8 @@ struct NeighborView {
   int32_t* far_contact;       // far slot s: its contact at far_contact[s - near]; kNoContact,
                               // or kStartsContact from the pair kernel until the claim
   int32_t* rev_far_start;     // n + 1: far slots of partner j: rev_far_start[j] .. [j+1]
-  int32_t* rev_far_slot;      // the far slots (s - near) of that list
+  int32_t* rev_far_entry;     // that list: each far slot f = s - near, or ~c (< 0) once f
+                              // holds contact c (far_contact[f] = c)
   uint8_t* has_far_share;     // n: 1 once a far slot with partner j holds a contact
   uint8_t* owns_far_contact;  // n: 1 once a far slot of owner i holds a contact, 2 while one
                               // starts (from the pair kernel until start_far_contacts)
@@ -267,9 +269,12 @@ class NeighborList {
       int32_t c = first + offset[b];
       for (long f = lo; f < hi; ++f) {
         if (nl.far_contact[f] != kStartsContact) continue;
+        const int j = nl.partner[near + f];
+        for (int k = nl.rev_far_start[j]; k < nl.rev_far_start[j + 1]; ++k)
+          if (nl.rev_far_entry[k] == f) nl.rev_far_entry[k] = ~c;  // one entry is f's
         nl.far_contact[f] = c++;
         ODEM_ATOMIC_WRITE  // a partner's slots may lie in several chunks
-        nl.has_far_share[nl.partner[near + f]] = 1;
+        nl.has_far_share[j] = 1;
       }
     }
     claimed_ += wanted;
@@ -280,7 +285,7 @@ class NeighborList {
   NeighborView view() {
     return {start_.data(),         far_start_.data(),        partner_.data(),
             rev_start_.data(),     rev_pos_.data(),          far_contact_.data(),
-            rev_far_start_.data(), rev_far_slot_.data(),     has_far_share_.data(),
+            rev_far_start_.data(), rev_far_entry_.data(),    has_far_share_.data(),
             owns_far_contact_.data(), owner_in_block_.data(), chunk_count_.data()};
   }
   PairHistory& history() { return history_; }
@@ -359,7 +364,7 @@ class NeighborList {
   std::size_t bytes() const {
     return start_.bytes() + far_start_.bytes() + partner_.bytes() + rev_start_.bytes() +
            rev_pos_.bytes() + far_contact_.bytes() + rev_far_start_.bytes() +
-           rev_far_slot_.bytes() + history_.bytes() + count_.bytes() + count_far_.bytes() +
+           rev_far_entry_.bytes() + history_.bytes() + count_.bytes() + count_far_.bytes() +
            new_start_.bytes() + new_far_start_.bytes() + new_partner_.bytes() +
            chunk_count_.bytes() + chunk_offset_.bytes() + has_far_share_.bytes() +
            owns_far_contact_.bytes() + owner_in_block_.bytes() + scan_.bytes();
@@ -475,7 +480,7 @@ class NeighborList {
     ODEM_FOR(rs, slot, pos)
     for (int j = 0; j < n; ++j)
       for (int k = rs[j]; k < rs[j + 1]; ++k) pos[slot[k]] = k;
-    reverse_list(partner_.data() + near_, far, n, rev_far_start_, rev_far_slot_);
+    reverse_list(partner_.data() + near_, far, n, rev_far_start_, rev_far_entry_);
     has_far_share_.resize(n);
     owns_far_contact_.resize(n);
     const NeighborView nl = view();
@@ -487,8 +492,11 @@ class NeighborList {
     ODEM_FOR(nl)
     for (int j = 0; j < n; ++j) {
       uint8_t any = 0;
-      for (int k = nl.rev_far_start[j]; k < nl.rev_far_start[j + 1]; ++k)
-        any |= nl.far_contact[nl.rev_far_slot[k]] >= 0;
+      for (int k = nl.rev_far_start[j]; k < nl.rev_far_start[j + 1]; ++k) {
+        const int32_t c = nl.far_contact[nl.rev_far_entry[k]];
+        if (c >= 0) nl.rev_far_entry[k] = ~c;
+        any |= c >= 0;
+      }
       nl.has_far_share[j] = any;
       uint8_t owns = 0;
       for (int s = nl.far_start[j]; s < nl.far_start[j + 1]; ++s)
@@ -498,7 +506,7 @@ class NeighborList {
   }
 
   DeviceArray<int32_t> start_, far_start_, partner_, rev_start_, rev_pos_, far_contact_,
-      rev_far_start_, rev_far_slot_;
+      rev_far_start_, rev_far_entry_;
   DeviceArray<int32_t> count_, count_far_, new_start_, new_far_start_, new_partner_;
   DeviceArray<int32_t> chunk_count_, chunk_offset_;
   DeviceArray<uint8_t> has_far_share_, owns_far_contact_, owner_in_block_;
