@@ -4,8 +4,9 @@
 # (preset asan), except the tests labelled `long` (the crater impacts: several times slower
 # there; tests/CMakeLists.txt); the case reader is fuzzed for 60 s (preset fuzz, tests/fuzz/);
 # the nvptx (GPU) builds, clang-16 and GCC 12, are compiled.
-# A failure does not stop the run: every failed step, and the failed tests with their output,
-# are listed again at the end, where a CI log's tail shows them.
+# A failed test step does not stop the run (a failed build does): every failed step, and the
+# failed tests run again with their output, are listed at the end, where a CI log's tail shows
+# them.
 # Usage: bash tests/run_all.sh [--no-nvptx]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,7 +14,8 @@ bash tests/setup.sh
 jobs=$(nproc)
 failed=()  # the steps that failed, in order
 
-# ctest of one preset; on failure, the names of the failed tests are kept for the summary.
+# ctest of one preset; a failure is noted for the summary (ctest keeps the failed tests' names
+# in build/PRESET/Testing/Temporary/LastTestsFailed.log).
 run_ctest() {
   local preset=$1
   echo "=== test ${preset} ==="
