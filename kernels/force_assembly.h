@@ -7,7 +7,9 @@
 // dt_drift > 0 goes on with the next step's first half-kick and drift (kick_and_drift_particle,
 // the same arithmetic as kick_and_drift: the results do not change) while the particle is in
 // registers, and returns the largest squared displacement; the caller asks for it when nothing
-// needs the state between the two steps (output, guards).
+// needs the state between the two steps (output, guards). The completed force and torque are
+// stored only without it, at the end of a call's steps: with it, nothing reads them before the
+// next pair kernel overwrites them (assembly 6 % faster on the 200k bed, perf/RESULTS.md).
 #pragma once
 #include <cstdint>
 
@@ -69,10 +71,11 @@ ODEM_ALWAYS_INLINE double assemble_particle(const ParticleView p, const Neighbor
   }
   const double inv_m = p.inv_mass[i];
   if (inv_m > 0.0) f += (1.0 / inv_m) * gravity;
+  half_kick(p, i, f, t, dt_kick);
+  if (dt_drift > 0.0) return kick_and_drift_particle(p, i, f, t, dt_drift);
   store3(p.fx, p.fy, p.fz, i, f);
   store3(p.tx, p.ty, p.tz, i, t);
-  half_kick(p, i, f, t, dt_kick);
-  return dt_drift > 0.0 ? kick_and_drift_particle(p, i, f, t, dt_drift) : 0.0;
+  return 0.0;
 }
 ODEM_DEVICE_END
 
