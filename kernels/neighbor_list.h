@@ -1,12 +1,15 @@
 // Verlet neighbour list with skin, half (each pair once) and in CSR layout.
 //
-// A pair (i, j) is listed once, under the particle of lower global id ("owner"), when the centre
-// distance is below r_i + r_j + skin. The list is valid until some particle has moved more than
-// skin/2 since the build. The slots are stored in two regions: first the "near" slots of every
-// owner (pairs touching at the build), then the "far" ones (the others), each region in owner
-// order (start / far_start). Ownership by global id does not change when storage is re-sorted,
-// so the contact history of a pair (tangential and rolling springs, defined for the owner's
-// side) is carried over unchanged to the new list.
+// A pair (i, j) is listed once, under the particle of lower storage index ("owner"), when the
+// centre distance is below r_i + r_j + skin. The list is valid until some particle has moved
+// more than skin/2 since the build. The slots are stored in two regions: first the "near" slots
+// of every owner (pairs touching at the build), then the "far" ones (the others), each region in
+// owner order (start / far_start). So every partner lies after its owner, within about one
+// layer of cells: the pair kernel's window of partners reaches forward only (perf/RESULTS.md:
+// the 200k bed's pair kernel is faster than with the owner of lower global id). The contact
+// history of a pair (tangential and rolling springs) is defined for the owner's side; when a
+// re-sort makes the other particle the owner, the build carries it over negated (the same
+// contact seen from the other side).
 //
 // Contact storage (history, "touching" flag, partner share) is held only where a contact can
 // be: every near slot s has contact c = s; a far slot has none until it starts to touch, when
@@ -194,14 +197,19 @@ class NeighborList {
         const int oi = order[i];
         for (int s = nv.start[i]; s < nv.start[i + 1]; ++s) {
           const int oj = order[nv.partner[s]];
+          // The pair was listed under oi, or under oj (then its history is j's side: negated).
           int found = -1;
+          double side = 1.0;
           for (int ro = 0; ro < 2; ++ro)
             for (int k = region_start(ov, ro)[oi]; k < region_start(ov, ro)[oi + 1]; ++k)
               if (ov.partner[k] == oj) found = contact_of_slot(ov, old_near, k);
+          for (int ro = 0; found < 0 && ro < 2; ++ro)
+            for (int k = region_start(ov, ro)[oj]; k < region_start(ov, ro)[oj + 1]; ++k)
+              if (ov.partner[k] == oi) found = contact_of_slot(ov, old_near, k), side = -1.0;
           if (found >= 0) {
-            nh.shear_x[s] = oh.shear_x[found]; nh.shear_y[s] = oh.shear_y[found];
-            nh.shear_z[s] = oh.shear_z[found]; nh.roll_x[s] = oh.roll_x[found];
-            nh.roll_y[s] = oh.roll_y[found]; nh.roll_z[s] = oh.roll_z[found];
+            nh.shear_x[s] = side * oh.shear_x[found]; nh.shear_y[s] = side * oh.shear_y[found];
+            nh.shear_z[s] = side * oh.shear_z[found]; nh.roll_x[s] = side * oh.roll_x[found];
+            nh.roll_y[s] = side * oh.roll_y[found]; nh.roll_z[s] = side * oh.roll_z[found];
           } else {
             nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
             nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
@@ -402,7 +410,6 @@ class NeighborList {
   static void for_each_candidate(const CellGrid& g, const int32_t* cell_start,
                                  const ParticleView& p, double skin, int i, F&& f) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
-    const int64_t gi = p.gid[i];
     const int cx = clamp_cell((xi - g.lo_x) * g.inv_cell, g.nx);
     const int cy = clamp_cell((yi - g.lo_y) * g.inv_cell, g.ny);
     const int cz = clamp_cell((zi - g.lo_z) * g.inv_cell, g.nz);
@@ -413,8 +420,8 @@ class NeighborList {
         const int row = (z * g.ny + y) * g.nx;
         const int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < g.nx ? cx + 1 : g.nx - 1;
         // Cells x0..x1 of one row are contiguous in storage.
-        for (int j = cell_start[row + x0]; j < cell_start[row + x1 + 1]; ++j) {
-          if (p.gid[j] <= gi) continue;
+        const int first = cell_start[row + x0] > i ? cell_start[row + x0] : i + 1;
+        for (int j = first; j < cell_start[row + x1 + 1]; ++j) {
           const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
           const double radsum = ri + p.radius[j], cut = radsum + skin;
           const double rsq = dx * dx + dy * dy + dz * dz;

@@ -113,8 +113,10 @@ TEST(Checkpoint, RestartContinuesBitwiseIdentically) {
   EXPECT_TRUE(test::bitwise_equal(a, b));
   EXPECT_EQ(straight.counters().broken_bonds, resumed.counters().broken_bonds);
   EXPECT_EQ(straight.download_bonds().broken_step, resumed.download_bonds().broken_step);
-  // The scene is not trivial: contacts, wall contacts and several neighbour rebuilds.
-  EXPECT_GT(straight.contact_count(), 30);
+  // The scene is not trivial: contacts (27 in the heap since pairs are owned by storage index,
+  // over 30 before: the heap's shape depends on round-off), wall contacts and several neighbour
+  // rebuilds.
+  EXPECT_GT(straight.contact_count(), 20);
   EXPECT_GT(straight.wall_contact_count(), 10);
   EXPECT_GT(straight.counters().rebuilds, 5);
 }

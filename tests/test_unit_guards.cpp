@@ -96,7 +96,7 @@ TEST(Guards, ExcessiveWallOverlapNamesTheWall) {
 // a few % of r) in a closed box of walls, under gravity. The Rayleigh time of the smallest grain
 // is 7.8e-5 s: the recommended dt is <= 1.6e-5 s, and the Hertz limit of host/timestep_check.h
 // for a grain falling across the domain is 7.9e-6 s.
-constexpr double kSoundDt = 5e-6, kUnstableDt = 9e-5;
+constexpr double kSoundDt = 5e-6, kUnstableDt = 9.3e-5;
 
 SimulationConfig packed_box(double dt, ContactLaw law = {0.9, 0.5, 0.0}) {
   const Vec3 lo{0, 0, 0}, hi{0.012, 0.012, 0.012};
@@ -218,8 +218,9 @@ TEST(EnergyGuard, BondSpringsHoldTheirEnergy) {
   EXPECT_EQ(sim.counters().broken_bonds, 0);
 }
 
-// dt = 9e-5 s, about one Rayleigh time (5x its recommended limit, 11x the Hertz limit): the
-// packing gains energy. The energy guard stops the run with every position and velocity finite
+// dt = 9.3e-5 s, about one Rayleigh time (5.2x its recommended limit, 11x the Hertz limit): the
+// packing gains energy. (At 9e-5 s the unguarded packing is marginal: with one summation order it
+// exploded at step 308, with another it settled; at 9.3e-5 s both explode by step 79.) The energy guard stops the run with every position and velocity finite
 // and inside the domain, naming the particle of the largest kinetic energy; without it the same
 // run goes on until grains are shot out of the domain with 10^4 times the energy.
 TEST(EnergyGuard, UnstableTimeStepIsStoppedWhileTheStateIsFinite) {
@@ -270,8 +271,9 @@ TEST(EnergyGuard, SoundTimeStepRunsToTheEnd) {
   EXPECT_LT(sim.energy_reference(), sim.total_energy() * 1.001);
 }
 
-// The damped packing settling into a bed at rest (160 ms; the last 50 ms with a kinetic energy
-// below 1e-3 of the total) and a ball bouncing on a plane with e = 1 (three bounces; the Hertz
+// The damped packing settling into a bed at rest (260 ms; the last 150 ms with a kinetic energy
+// below 1e-3 of the total, ending below 1e-4: a grain or two may still rock at 160 ms, measured
+// 6e-5 and 1.2e-4 of the total with two summation orders, ~1e-6 at 260 ms) and a ball bouncing on a plane with e = 1 (three bounces; the Hertz
 // contact lasts 60 steps, the energy error stays below 1e-3), both checked at every step: no alarm.
 TEST(EnergyGuard, ASettlingBedAndAnElasticBounceDoNotTrip) {
   SimulationConfig bed = packed_box(kSoundDt, {0.3, 0.5, 0.0});
@@ -279,7 +281,7 @@ TEST(EnergyGuard, ASettlingBedAndAnElasticBounceDoNotTrip) {
   Simulation settling(bed);
   EXPECT_EQ(run_until_guard(settling, 22000).guard, "");
   EXPECT_LT(settling.kinetic_energy().total_kinetic(), 1e-3 * settling.total_energy());
-  EXPECT_EQ(run_until_guard(settling, 10000).guard, "");
+  EXPECT_EQ(run_until_guard(settling, 30000).guard, "");
   const double rest = settling.kinetic_energy().total_kinetic() / settling.total_energy();
   EXPECT_LT(rest, 1e-4);
   EXPECT_GT(settling.contact_count(), 100);

@@ -143,9 +143,31 @@ TEST_F(Resume, CheckpointOfTheEarlierFormatResumes) {
 }
 
 // Written by odem b224bdd, with a history for every neighbour slot (before the contact pool):
-// step 60000, with 9 far slots in contact that become pool contacts.
+// step 60000, with 9 far slots in contact that become pool contacts. Resumed to step 62000, it
+// ends where odem b584cb6 ended from it (its final snapshot is agreement_step62000_b584cb6_
+// snapshot.h5), to round-off. Since b584cb6 a pair's owner is the particle of lower storage index
+// rather than of lower id, so the forces are summed in another order: measured, 2e-15 of the
+// grain radius in the positions and 5e-14 of the largest velocity and spin. (A straight run of
+// this version no longer reaches that state: over 60000 steps the tumbling grains amplify
+// round-off to grain sizes.) The far contacts' history dropped in the conversion gives 1e-3 in
+// all three.
 TEST_F(Resume, CheckpointWithAHistoryPerSlotResumes) {
-  expect_earlier_checkpoint_resumes("agreement_step60000_b224bdd.h5", 62000, "0.03");
+  const std::string dir = temp_dir("slot_history");
+  fs::create_directories(dir);
+  const std::string data = std::string(ODEM_SOURCE_DIR) + "/tests/data/checkpoints/";
+  fs::copy_file(data + "agreement_step60000_b224bdd.h5", dir + "/checkpoint.h5");
+  ASSERT_EQ(run_odem({"--out", dir, "--resume", "--set", "simulation.steps=62000", "--set",
+                      "output.checkpoint_every=0.03"}),
+            0);
+  const odem::ParticleState a = final_state(dir),
+                            b = odem::read_snapshot(data + "agreement_step62000_b584cb6_snapshot.h5");
+  ASSERT_EQ(a.id, b.id);
+  using odem::test::max_difference, odem::test::max_magnitude;
+  EXPECT_LT(max_difference(a.position, b.position, 0.6e-3), 1e-12);  // of the grain radius
+  EXPECT_LT(max_difference(a.velocity, b.velocity, max_magnitude(b.velocity)), 1e-10);
+  EXPECT_LT(max_difference(a.angular_velocity, b.angular_velocity,
+                           max_magnitude(b.angular_velocity)), 1e-10);
+  fs::remove_all(dir);
 }
 
 }  // namespace
