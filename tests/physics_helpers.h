@@ -188,8 +188,9 @@ inline double hertz_elastic_energy(double e_star, double r_eff, double overlap) 
 
 // ---------------------------------------------------------------------------------------------
 // Brute-force contact enumeration, O(N^2), on a downloaded state (id order). The geometry is
-// computed exactly as in kernels/pair_forces.h and kernels/force_assembly.h: for a pair the owner
-// i is the lower id and n points from j to i.
+// computed exactly as in kernels/pair_forces.h and kernels/force_assembly.h, with the pair seen
+// from i, the lower id, and n pointing from j to i (the kernels own a pair by storage index; the
+// contact law is antisymmetric, so the sums per particle do not depend on the side).
 struct PairContact {
   int i, j;
   Vec3 n;
@@ -292,7 +293,7 @@ inline void add_random_gas(ParticleSpec& p, int material, int n, double r_min, d
 // squeezed towards `origin` by the factor (1 - squeeze), which closes the gaps left to the other
 // neighbours: with squeeze of a few % most neighbour pairs touch, overlaps bounded by
 // max_overlap + squeeze * (distance). The spheres are appended in random order (ids carry no
-// spatial order, so the owner of a pair, the lower id, lies in any direction). Velocities zero.
+// spatial order). Velocities zero.
 inline void add_dense_packing(ParticleSpec& p, int material, int nx, int ny, int nz, double spacing,
                               Vec3 origin, double jitter, double r_min, double r_max,
                               double max_overlap, double squeeze, unsigned seed) {
