@@ -279,7 +279,10 @@ class NeighborList {
         if (nl.far_contact[f] != kStartsContact) continue;
         const int j = nl.partner[near + f];
         for (int k = nl.rev_far_start[j]; k < nl.rev_far_start[j + 1]; ++k)
-          if (nl.rev_far_entry[k] == f) nl.rev_far_entry[k] = ~c;  // one entry is f's
+          if (nl.rev_far_entry[k] == f) {  // one entry is f's
+            nl.rev_far_entry[k] = ~c;
+            break;
+          }
         nl.far_contact[f] = c++;
         ODEM_ATOMIC_WRITE  // a partner's slots may lie in several chunks
         nl.has_far_share[j] = 1;
