@@ -83,6 +83,14 @@ inline int contact_of_slot(const NeighborView& nl, int near, int s) {
   return s < near ? s : nl.far_contact[s - near];
 }
 
+// The contact of the slot of owner i with partner j, -1 if i lists no such slot or it has none.
+inline int contact_of_pair(const NeighborView& nl, int near, int i, int j) {
+  for (int r = 0; r < 2; ++r)
+    for (int k = region_start(nl, r)[i]; k < region_start(nl, r)[i + 1]; ++k)
+      if (nl.partner[k] == j) return contact_of_slot(nl, near, k);
+  return -1;
+}
+
 // Whether an intact bond holds slot s (no contact force then, though the pair overlaps).
 template <bool HasBonds>
 inline bool held_by_bond(int s, const int32_t* bond_of_slot, const uint8_t* bond_broken) {
@@ -198,14 +206,9 @@ class NeighborList {
         for (int s = nv.start[i]; s < nv.start[i + 1]; ++s) {
           const int oj = order[nv.partner[s]];
           // The pair was listed under oi, or under oj (then its history is j's side: negated).
-          int found = -1;
+          int found = contact_of_pair(ov, old_near, oi, oj);
           double side = 1.0;
-          for (int ro = 0; ro < 2; ++ro)
-            for (int k = region_start(ov, ro)[oi]; k < region_start(ov, ro)[oi + 1]; ++k)
-              if (ov.partner[k] == oj) found = contact_of_slot(ov, old_near, k);
-          for (int ro = 0; found < 0 && ro < 2; ++ro)
-            for (int k = region_start(ov, ro)[oj]; k < region_start(ov, ro)[oj + 1]; ++k)
-              if (ov.partner[k] == oi) found = contact_of_slot(ov, old_near, k), side = -1.0;
+          if (found < 0) found = contact_of_pair(ov, old_near, oj, oi), side = -1.0;
           if (found >= 0) {
             nh.shear_x[s] = side * oh.shear_x[found]; nh.shear_y[s] = side * oh.shear_y[found];
             nh.shear_z[s] = side * oh.shear_z[found]; nh.roll_x[s] = side * oh.roll_x[found];

@@ -26,7 +26,8 @@
 // One device thread (small serial steps such as the scan of block sums).
 #  define ODEM_SERIAL(...) ODEM_PRAGMA(omp target firstprivate(__VA_ARGS__))
 // ODEM_FOR, on the CPU with the threads only if cond (a loop too short to pay for them); the
-// device runs it always (cond is only evaluated).
+// device runs it always (cond is only evaluated: a statement of its own, so never the unbraced
+// body of an if).
 #  define ODEM_FOR_IF(cond, ...) (void)(cond); ODEM_FOR(__VA_ARGS__)
 #else
 #  define ODEM_FOR(...) ODEM_PRAGMA(omp parallel for schedule(static))

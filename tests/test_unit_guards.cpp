@@ -219,10 +219,11 @@ TEST(EnergyGuard, BondSpringsHoldTheirEnergy) {
 }
 
 // dt = 9.3e-5 s, about one Rayleigh time (5.2x its recommended limit, 11x the Hertz limit): the
-// packing gains energy. (At 9e-5 s the unguarded packing is marginal: with one summation order it
-// exploded at step 308, with another it settled; at 9.3e-5 s both explode by step 79.) The energy guard stops the run with every position and velocity finite
-// and inside the domain, naming the particle of the largest kinetic energy; without it the same
-// run goes on until grains are shot out of the domain with 10^4 times the energy.
+// packing gains energy. (At 9e-5 s the unguarded packing is marginal: with one summation order
+// it exploded at step 308, with another it settled; at 9.3e-5 s both explode by step 79.) The
+// energy guard stops the run with every position and velocity finite and inside the domain,
+// naming the particle of the largest kinetic energy; without it the same run goes on until
+// grains are shot out of the domain with 10^4 times the energy.
 TEST(EnergyGuard, UnstableTimeStepIsStoppedWhileTheStateIsFinite) {
   SimulationConfig c = packed_box(kUnstableDt);
   c.max_overlap = 1e9;  // this test is about the energy guard
@@ -273,8 +274,9 @@ TEST(EnergyGuard, SoundTimeStepRunsToTheEnd) {
 
 // The damped packing settling into a bed at rest (260 ms; the last 150 ms with a kinetic energy
 // below 1e-3 of the total, ending below 1e-4: a grain or two may still rock at 160 ms, measured
-// 6e-5 and 1.2e-4 of the total with two summation orders, ~1e-6 at 260 ms) and a ball bouncing on a plane with e = 1 (three bounces; the Hertz
-// contact lasts 60 steps, the energy error stays below 1e-3), both checked at every step: no alarm.
+// 6e-5 and 1.2e-4 of the total with two summation orders, ~1e-6 at 260 ms) and a ball bouncing
+// on a plane with e = 1 (three bounces; the Hertz contact lasts 60 steps, the energy error
+// stays below 1e-3), both checked at every step: no alarm.
 TEST(EnergyGuard, ASettlingBedAndAnElasticBounceDoNotTrip) {
   SimulationConfig bed = packed_box(kSoundDt, {0.3, 0.5, 0.0});
   bed.guard_every = 1;

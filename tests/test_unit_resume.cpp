@@ -117,20 +117,28 @@ TEST_F(Resume, AfterSigtermMatchesStraightRun) {
 // Checkpoints of earlier formats, resumed with this odem, end in the state of the run that never
 // stopped: a campaign interrupted before an upgrade continues after it. Each is the agreement
 // case at `step`, written with output.checkpoint_every = every.
-void expect_earlier_checkpoint_resumes(const std::string& file, long steps, const std::string& every) {
-  const std::vector<std::string> run = {"--set", "simulation.steps=" + std::to_string(steps),
-                                        "--set", "output.checkpoint_every=" + every};
-  auto with = [&](std::vector<std::string> args) {
-    args.insert(args.end(), run.begin(), run.end());
-    return args;
-  };
-  const std::string straight = temp_dir("format_straight");
-  ASSERT_EQ(run_odem(with({"--out", straight})), 0);
-  const std::string dir = temp_dir("format_resumed");
+const std::string kCheckpoints = std::string(ODEM_SOURCE_DIR) + "/tests/data/checkpoints/";
+
+std::vector<std::string> run_args(long steps, const std::string& every, std::vector<std::string> args) {
+  for (const std::string& a : {std::string("simulation.steps=") + std::to_string(steps),
+                               "output.checkpoint_every=" + every})
+    args.insert(args.end(), {"--set", a});
+  return args;
+}
+
+// The stored checkpoint `file` resumed into the folder dir, run to `steps`.
+void resume_stored_checkpoint(const std::string& file, long steps, const std::string& every,
+                              const std::string& dir) {
   fs::create_directories(dir);
-  fs::copy_file(std::string(ODEM_SOURCE_DIR) + "/tests/data/checkpoints/" + file,
-                dir + "/checkpoint.h5");
-  ASSERT_EQ(run_odem(with({"--out", dir, "--resume"})), 0);
+  fs::copy_file(kCheckpoints + file, dir + "/checkpoint.h5");
+  ASSERT_EQ(run_odem(run_args(steps, every, {"--out", dir, "--resume"})), 0);
+}
+
+void expect_earlier_checkpoint_resumes(const std::string& file, long steps, const std::string& every) {
+  const std::string straight = temp_dir("format_straight");
+  ASSERT_EQ(run_odem(run_args(steps, every, {"--out", straight})), 0);
+  const std::string dir = temp_dir("format_resumed");
+  resume_stored_checkpoint(file, steps, every, dir);
   EXPECT_TRUE(odem::test::bitwise_equal(final_state(straight), final_state(dir)));
   fs::remove_all(dir);
   fs::remove_all(straight);
@@ -145,7 +153,7 @@ TEST_F(Resume, CheckpointOfTheEarlierFormatResumes) {
 // Written by odem b224bdd, with a history for every neighbour slot (before the contact pool):
 // step 60000, with 9 far slots in contact that become pool contacts. Resumed to step 62000, it
 // ends where odem b584cb6 ended from it (its final snapshot is agreement_step62000_b584cb6_
-// snapshot.h5), to round-off. Since b584cb6 a pair's owner is the particle of lower storage index
+// snapshot.h5), to round-off. Since 4cd5e90 a pair's owner is the particle of lower storage index
 // rather than of lower id, so the forces are summed in another order: measured, 2e-15 of the
 // grain radius in the positions and 5e-14 of the largest velocity and spin. (A straight run of
 // this version no longer reaches that state: over 60000 steps the tumbling grains amplify
@@ -153,14 +161,9 @@ TEST_F(Resume, CheckpointOfTheEarlierFormatResumes) {
 // all three.
 TEST_F(Resume, CheckpointWithAHistoryPerSlotResumes) {
   const std::string dir = temp_dir("slot_history");
-  fs::create_directories(dir);
-  const std::string data = std::string(ODEM_SOURCE_DIR) + "/tests/data/checkpoints/";
-  fs::copy_file(data + "agreement_step60000_b224bdd.h5", dir + "/checkpoint.h5");
-  ASSERT_EQ(run_odem({"--out", dir, "--resume", "--set", "simulation.steps=62000", "--set",
-                      "output.checkpoint_every=0.03"}),
-            0);
+  resume_stored_checkpoint("agreement_step60000_b224bdd.h5", 62000, "0.03", dir);
   const odem::ParticleState a = final_state(dir),
-                            b = odem::read_snapshot(data + "agreement_step62000_b584cb6_snapshot.h5");
+                            b = odem::read_snapshot(kCheckpoints + "agreement_step62000_b584cb6_snapshot.h5");
   ASSERT_EQ(a.id, b.id);
   using odem::test::max_difference, odem::test::max_magnitude;
   EXPECT_LT(max_difference(a.position, b.position, 0.6e-3), 1e-12);  // of the grain radius
