@@ -9,6 +9,13 @@
 // granular impact obeys (more energy, deeper and wider crater), not the exponent. The heights,
 // 0.05 and 0.2 m, keep the projectile off the floor of this 6-mm bed (from 0.5 m it reaches the
 // floor and bounces out of its crater).
+// The final penetration depth is checked for its sign only, not for its ordering: the bed
+// pushes the projectile back up after the impact (the rebound the paper mentions), by an amount
+// that differs from one packing to the next. Measured (perf/RESULTS.md, session 11): on the
+// bed poured with the summation order of the direct partner sums, the projectile from 0.2 m
+// reached 2.3 mm below the surface and rose back to 0.25 mm, under a crater 5.1 mm deep (from
+// 0.05 m: 1.96 mm); 748c9f3's binary, on that same bed, ends at 0.47 mm, and on the bed it
+// pours itself at 3.3 mm. The ordering holds for the means of many impacts, not for one.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -65,7 +72,6 @@ TEST(CraterImpact, SolidProjectileMakesACraterGrowingWithDropHeight) {
     EXPECT_GT(c.depth, 0.0);
     EXPECT_EQ(c.broken_bond_percent, 0.0);  // sigma_p = 1e32: a solid projectile
   }
-  EXPECT_GT(high.penetration_depth, low.penetration_depth);
   EXPECT_GT(high.depth, low.depth);
   EXPECT_GT(high.diameter, low.diameter);
   fs::remove_all(dir);
