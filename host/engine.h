@@ -426,6 +426,7 @@ struct Engine {
     }
     reset_reference_positions(particles.view());
     counters.pairs = pairs;
+    counters.direct_sums = neighbors.direct_sums();
   }
 
   // The bond of each neighbour slot (-1: none), from bond ends in storage indices. The engine
@@ -615,6 +616,7 @@ struct Engine {
     counters.rebuilds = data.integers.at("rebuilds");
     counters.broken_bonds = data.integers.at("broken_bonds");
     counters.pairs = neighbors.pairs();
+    counters.direct_sums = neighbors.direct_sums();
   }
 
   // A checkpoint from before the contact pool holds a history and a flag for every slot.

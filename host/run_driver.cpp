@@ -403,6 +403,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
         {"contacts", sim.contact_count()},
         {"wall_contacts", sim.wall_contact_count()},
         {"neighbour_pairs", k.pairs},
+        {"direct_partner_sums", k.direct_sums},
         {"neighbour_rebuilds", k.rebuilds},
         {"contact_pool_growths", k.pool_growths},
         {"bonds", sim.bond_count()},

@@ -55,6 +55,8 @@ struct RunCounters {
   long rebuilds = 0;       // neighbour-list builds (the initial one included)
   long pool_growths = 0;   // contact pool grown between builds (kernels/neighbor_list.h)
   long pairs = 0;          // neighbour pairs in the current list
+  long direct_sums = 0;    // particles whose near partner shares the CPU pair kernel sums itself
+                           // (the current list's direct_sum, kernels/neighbor_list.h; 0 on a device)
   double build_seconds = 0.0;  // wall time spent in rebuilds
   double force_seconds = 0.0;  // wall time in pair forces
   double assemble_seconds = 0.0;  // partner shares, walls, gravity, kick (+ the fused drift)

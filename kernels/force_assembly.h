@@ -1,6 +1,7 @@
 // Completes the force and torque on each particle after the pair, bond and wall kernels: adds
-// the partner shares of its pairs (its near slots: one contiguous range of the reverse list;
-// then its far slots that hold a contact; fixed order), its
+// the partner shares of its pairs (its near slots: one contiguous range of the reverse list,
+// unless the CPU pair kernel or start_far_contacts added them; then its far slots that hold a
+// contact; fixed order), its
 // bond shares (HasBonds), its wall contacts (HasWalls, kernels/wall_forces.h) and gravity, then
 // applies the second half-kick of velocity Verlet (kernels/integrator.h). dt_kick is the kick's
 // step (0 when only the forces are wanted, as at start-up).
@@ -38,9 +39,14 @@ ODEM_ALWAYS_INLINE double assemble_particle(const ParticleView p, const Neighbor
                                           Vec3 gravity, double dt_kick, double dt_drift, int i) {
   Vec3 f = load3(p.fx, p.fy, p.fz, i);
   Vec3 t = load3(p.tx, p.ty, p.tz, i);
-  for (int k = nl.rev_start[i]; k < nl.rev_start[i + 1]; ++k) {  // zero where not in contact
-    f += Vec3{share.fx[k], share.fy[k], share.fz[k]};
-    t += Vec3{share.tx[k], share.ty[k], share.tz[k]};
+  // The near partner shares, unless the CPU pair kernel (direct_sum) or start_far_contacts
+  // (owns_far_contact 3) added them.
+  const bool near_shares = !nl.direct_sum[i] && nl.owns_far_contact[i] != 3;
+  if (nl.owns_far_contact[i] == 3) nl.owns_far_contact[i] = 1;
+  const ForceAndTorque s = near_partner_shares(nl, share, i, near_shares);
+  if (near_shares) {
+    f = f + s.f;
+    t = t + s.t;
   }
   for (int k = nl.rev_far_start[i]; nl.has_far_share[i] && k < nl.rev_far_start[i + 1]; ++k) {
     const int c = ~nl.rev_far_entry[k];  // >= 0 for a far slot that holds contact c

@@ -52,9 +52,13 @@ struct NeighborView {
                               // holds contact c (far_contact[f] = c)
   uint8_t* has_far_share;     // n: 1 once a far slot with partner j holds a contact
   uint8_t* owns_far_contact;  // n: 1 once a far slot of owner i holds a contact, 2 while one
-                              // starts (from the pair kernel until start_far_contacts)
+                              // starts (from the pair kernel until start_far_contacts), 3 once
+                              // it started (until the assembly; kernels/force_assembly.h)
+  uint8_t* direct_sum;        // n: 1 where the CPU pair kernel sums j's near partner shares
+                              // itself (mark_direct_sums); 0: they go through the reverse list
   uint8_t* owner_in_block;    // CPU build: each slot's owner i as i % kOwnerBlock
   int32_t* claims;            // far slots marked kStartsContact in each chunk of kClaimChunk
+  int parts;                  // CPU pair kernel: its owner blocks in this many parts (part_block)
 };
 
 constexpr long kClaimChunk = 1024;  // far slots per chunk (one device thread) when contacts are claimed
@@ -62,6 +66,12 @@ constexpr long kClaimChunk = 1024;  // far slots per chunk (one device thread) w
 // Owners per block of the CPU pair kernel (kernels/pair_forces.h), which finds the owner of a
 // slot from its block's first owner and owner_in_block.
 constexpr int kOwnerBlock = 256;
+
+// CPU pair kernel: the first owner block of part t when n_blocks are split into `parts`
+// contiguous parts, one thread's work each.
+inline int part_block(int n_blocks, int parts, int t) {
+  return static_cast<int>(static_cast<long>(n_blocks) * t / parts);
+}
 
 constexpr int32_t kNoContact = -1, kStartsContact = -2;
 
@@ -188,8 +198,8 @@ class NeighborList {
         partner[pair_overlaps(rsq, radsum) ? s++ : sf++] = j;
       });
     }
-    const NeighborView nv{start,   far_start, partner, nullptr, nullptr, nullptr,
-                          nullptr, nullptr,   nullptr, nullptr, nullptr, nullptr};
+    const NeighborView nv{start,   far_start, partner, nullptr, nullptr, nullptr, nullptr,
+                          nullptr, nullptr,   nullptr, nullptr, nullptr, nullptr, 1};
     const long pool = pool_capacity(near_pairs, pairs - near_pairs, pool_fraction);
     const long contacts = near_pairs + pool;
     for (int k = 0; k < PairHistory::kFields; ++k) spare[k].resize(contacts);
@@ -300,7 +310,8 @@ class NeighborList {
     return {start_.data(),         far_start_.data(),        partner_.data(),
             rev_start_.data(),     rev_pos_.data(),          far_contact_.data(),
             rev_far_start_.data(), rev_far_entry_.data(),    has_far_share_.data(),
-            owns_far_contact_.data(), owner_in_block_.data(), chunk_count_.data()};
+            owns_far_contact_.data(), direct_sum_.data(),    owner_in_block_.data(),
+            chunk_count_.data(),   parts_};
   }
   PairHistory& history() { return history_; }
   // The list and its history (checkpoints); adopt_sizes() after they were replaced rebuilds the
@@ -371,6 +382,7 @@ class NeighborList {
     far_contact_.upload(fc.data(), fc.size());
   }
   long pairs() const { return pairs_; }
+  long direct_sums() const { return direct_sums_; }  // particles with direct_sum = 1
   std::size_t stored_slots() const { return partner_.size(); }  // before adopt_sizes()
   // Contact storage: the near slots, then the pool.
   long contacts() const { return near_ + pool_; }
@@ -381,7 +393,8 @@ class NeighborList {
            rev_far_entry_.bytes() + history_.bytes() + count_.bytes() + count_far_.bytes() +
            new_start_.bytes() + new_far_start_.bytes() + new_partner_.bytes() +
            chunk_count_.bytes() + chunk_offset_.bytes() + has_far_share_.bytes() +
-           owns_far_contact_.bytes() + owner_in_block_.bytes() + scan_.bytes();
+           owns_far_contact_.bytes() + direct_sum_.bytes() + owner_in_block_.bytes() +
+           scan_.bytes();
   }
 
  private:
@@ -471,6 +484,38 @@ class NeighborList {
     }
   }
 
+  // direct_sum: the CPU pair kernel splits its owner blocks into one part per thread; it adds
+  // the near partner shares of particle j into j's force itself when every owner of a near
+  // slot with partner j is in j's part (one thread then writes them all, in owner order, into
+  // a sum from zero: the order of the reverse list). The others (the particles at the start of
+  // a part reached from the part before), and every particle in the device builds, have their
+  // shares stored at rev_pos and summed by the assembly in the same order, so the results do
+  // not depend on which way a particle goes (perf/RESULTS.md: the shares' round trip through
+  // memory was the pair kernel's largest remaining cost on the 200k bed).
+  void mark_direct_sums(int n) {
+    direct_sum_.resize(n);
+    uint8_t* direct = direct_sum_.data();
+#if defined(ODEM_OFFLOAD_DEVICE)
+    ODEM_FOR(direct)
+    for (int j = 0; j < n; ++j) direct[j] = 0;
+    direct_sums_ = 0;
+#else
+    parts_ = omp_get_max_threads();
+    const int n_blocks = (n + kOwnerBlock - 1) / kOwnerBlock;
+    const int32_t* start = start_.data();
+    const int32_t* partner = partner_.data();
+    std::fill(direct, direct + n, uint8_t{1});
+    for (int t = 0; t + 1 < parts_; ++t) {  // host memory; one pass over the near slots
+      const int i0 = part_block(n_blocks, parts_, t) * kOwnerBlock;
+      const int i1 = std::min(n, part_block(n_blocks, parts_, t + 1) * kOwnerBlock);
+      for (int i = i0; i < i1; ++i)
+        for (int s = start[i]; s < start[i + 1]; ++s)
+          if (partner[s] >= i1) direct[partner[s]] = 0;
+    }
+    direct_sums_ = std::count(direct, direct + n, uint8_t{1});
+#endif
+  }
+
   // The reverse lists and the flags, from start_, far_start_, partner_, far_contact_ and
   // claimed_.
   void build_reverse(int n) {
@@ -494,6 +539,7 @@ class NeighborList {
     for (int j = 0; j < n; ++j)
       for (int k = rs[j]; k < rs[j + 1]; ++k) pos[slot[k]] = k;
     reverse_list(partner_.data() + near_, far, n, rev_far_start_, rev_far_entry_);
+    mark_direct_sums(n);
     has_far_share_.resize(n);
     owns_far_contact_.resize(n);
     const NeighborView nl = view();
@@ -522,10 +568,11 @@ class NeighborList {
       rev_far_start_, rev_far_entry_;
   DeviceArray<int32_t> count_, count_far_, new_start_, new_far_start_, new_partner_;
   DeviceArray<int32_t> chunk_count_, chunk_offset_;
-  DeviceArray<uint8_t> has_far_share_, owns_far_contact_, owner_in_block_;
+  DeviceArray<uint8_t> has_far_share_, owns_far_contact_, direct_sum_, owner_in_block_;
   PairHistory history_;
   ExclusiveScan scan_;
-  long pairs_ = 0, near_ = 0, pool_ = 0, claimed_ = 0;
+  long pairs_ = 0, near_ = 0, pool_ = 0, claimed_ = 0, direct_sums_ = 0;
+  int parts_ = 1;
 };
 
 }  // namespace odem

@@ -104,6 +104,25 @@ inline void store_partner_share(const PartnerShareView& share, int q, Vec3 f, Ve
   share.tx[q] = t_j.x; share.ty[q] = t_j.y; share.tz[q] = t_j.z;
 }
 
+struct ForceAndTorque {
+  Vec3 f, t;
+};
+
+// The near partner shares of particle j (its reverse list, in owner order) summed from zero
+// (if wanted, else zero): the order in which the CPU pair kernel sums them for the particles it
+// takes itself (direct_sum), so that both ways agree bitwise once the sum is added to the
+// force. `wanted` is a loop condition, not an `if` around the loop: GCC 12's nvptx compiler
+// crashes on that in the assembly.
+inline ForceAndTorque near_partner_shares(const NeighborView& nl, const PartnerShareView& share,
+                                          int j, bool wanted) {
+  ForceAndTorque s{{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
+  for (int k = nl.rev_start[j]; wanted && k < nl.rev_start[j + 1]; ++k) {  // 0 if not touching
+    s.f += Vec3{share.fx[k], share.fy[k], share.fz[k]};
+    s.t += Vec3{share.tx[k], share.ty[k], share.tz[k]};
+  }
+  return s;
+}
+
 // Far slot f of owner i starts to touch: marked for claim_far_contacts and start_far_contacts.
 inline void mark_far_contact(const NeighborView& nl, int f, int i) {
   nl.far_contact[f] = kStartsContact;
@@ -147,9 +166,9 @@ constexpr int kPairBlock = kOwnerBlock;  // owners per block (one thread's unit 
 constexpr int kPairBatch = 512;  // slots per window, touching slots per simd pass
 
 // CPU: touching slot s (owner i) of a batch; its owner's force and torque go to out[0..5][c]. A
-// near slot's contact is s and its share at rev_pos[s]; a far slot's (Far) both at its contact.
-// A function of its own so that the simd loop calling it holds no local structs (GCC vectorises
-// only then).
+// near slot's contact is s, and its partner torque goes to out[6..8][c] (add_near_share after
+// the simd loop); a far slot's (Far) contact and share are at its contact. A function of its own
+// so that the simd loop calling it holds no local structs (GCC vectorises only then).
 template <RollingModel Rolling, bool Far>
 ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView nl,
                                       const PairHistoryView h, const PartnerShareView share,
@@ -160,9 +179,29 @@ ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView n
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
   const PairContactResult pc =
       pair_contact_force<Rolling>(p, i, j, contact, d, dot(d, d), h, params, n_materials, dt);
-  store_partner_share(share, Far ? contact : nl.rev_pos[s], pc.f, pc.t_j);
   out[0][c] = pc.f.x; out[1][c] = pc.f.y; out[2][c] = pc.f.z;
   out[3][c] = pc.t_i.x; out[4][c] = pc.t_i.y; out[5][c] = pc.t_i.z;
+  if constexpr (Far) {
+    store_partner_share(share, contact, pc.f, pc.t_j);
+  } else {
+    out[6][c] = pc.t_j.x; out[7][c] = pc.t_j.y; out[8][c] = pc.t_j.z;
+  }
+}
+
+// CPU: the partner's share of touching near slot s (force -out[0..2][c], torque out[6..8][c]):
+// added into the partner's force where the kernel sums its shares itself (direct_sum, from
+// zero, in owner order: kernels/neighbor_list.h), else stored in the reverse list.
+ODEM_ALWAYS_INLINE void add_near_share(const ParticleView& p, const NeighborView& nl,
+                                       const PartnerShareView& share, int s,
+                                       const double (*out)[kPairBatch], int c) {
+  const int j = nl.partner[s];
+  if (nl.direct_sum[j]) {
+    p.fx[j] -= out[0][c]; p.fy[j] -= out[1][c]; p.fz[j] -= out[2][c];
+    p.tx[j] += out[6][c]; p.ty[j] += out[7][c]; p.tz[j] += out[8][c];
+  } else {
+    store_partner_share(share, nl.rev_pos[s], Vec3{out[0][c], out[1][c], out[2][c]},
+                        Vec3{out[6][c], out[7][c], out[8][c]});
+  }
 }
 
 // CPU: overlaps[k] = whether the pair of slot w0 + k (k < m, owners of the block from i0)
@@ -179,31 +218,36 @@ inline void window_overlaps(const ParticleView& p, const NeighborView& nl, int i
 }
 
 // CPU: the forces of a batch of touching slots (owners batch_owner) in one simd loop, then the
-// owners' shares added to acc (owners from i0) in slot order.
+// owners' shares added to acc (owners from i0) in slot order, and the near slots' partner
+// shares (add_near_share).
 template <RollingModel Rolling, bool Far>
 ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& nl,
                                      const PairHistoryView& h, const PartnerShareView& share,
                                      const PairParams* params, int n_materials, double dt,
                                      const int32_t* batch, const int32_t* batch_owner, int count,
                                      int near, int i0, double (*acc)[kPairBlock]) {
-  double out[6][kPairBatch];
+  double out[9][kPairBatch];
 #pragma omp simd
   for (int c = 0; c < count; ++c)
     batch_contact<Rolling, Far>(p, nl, h, share, params, n_materials, dt, batch[c],
                                 batch_owner[c], near, c, out);
-  for (int c = 0; c < count; ++c)
+  for (int c = 0; c < count; ++c) {
     for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
+    if constexpr (!Far) add_near_share(p, nl, share, batch[c], out, c);
+  }
 }
 
-// CPU: prefetches (into L1) the partner state of the particles that block i0 .. i1 reaches
-// first: those from *fetched_to up to its highest partner; *fetched_to moves past them. A
-// thread's owners come in storage order and their partners lie within about one layer of cells
-// around them, so this is the leading edge of the partner window: one stretch of storage per
-// block. Without it a particle's state is first read as someone's partner, 12 scattered misses
-// that go to memory once the bed is larger than the last-level cache (perf/RESULTS.md: the
-// 200k bed's pair kernel 1.2x faster; the 50k bed, which fits, unchanged).
-inline void prefetch_partner_window(const ParticleView& p, const NeighborView& nl, int i0, int i1,
-                                    int* fetched_to) {
+// CPU: opens the partner window of block i0 .. i1: the particles it reaches first, from
+// *fetched_to up to its highest partner (*fetched_to moves past them). Their partner state is
+// prefetched into L1, and the force and torque of those in this part (below part_end) are
+// zeroed: the near shares summed into them (add_near_share) start there. A thread's owners
+// come in storage order and their partners lie within about one layer of cells after them, so
+// this is the leading edge of the window: one stretch of storage per block. Without the
+// prefetch a particle's state is first read as someone's partner, 12 scattered misses that go
+// to memory once the bed is larger than the last-level cache (perf/RESULTS.md: the 200k bed's
+// pair kernel 1.2x faster; the 50k bed, which fits, unchanged).
+inline void open_partner_window(const ParticleView& p, const NeighborView& nl, int i0, int i1,
+                                int part_end, int* fetched_to) {
   int hi = i1 - 1;
   for (int s = nl.start[i0]; s < nl.start[i1]; ++s) hi = nl.partner[s] > hi ? nl.partner[s] : hi;
   for (int s = nl.far_start[i0]; s < nl.far_start[i1]; ++s)
@@ -214,6 +258,12 @@ inline void prefetch_partner_window(const ParticleView& p, const NeighborView& n
                               p.vz, p.wx, p.wy, p.wz,     p.inv_mass};
     for (const double* a : fields) __builtin_prefetch(a + k, 0, 3);
     if ((k & 15) == 0) __builtin_prefetch(p.material + k, 0, 3);  // 16 int32 a line
+    if ((k & 63) == 0) __builtin_prefetch(nl.direct_sum + k, 0, 3);
+  }
+  const int zero_to = hi + 1 < part_end ? hi + 1 : part_end;
+  for (int k = from; k < zero_to; ++k) {
+    p.fx[k] = p.fy[k] = p.fz[k] = 0.0;
+    p.tx[k] = p.ty[k] = p.tz[k] = 0.0;
   }
   *fetched_to = hi + 1 > from ? hi + 1 : from;
 }
@@ -223,18 +273,21 @@ inline void prefetch_partner_window(const ParticleView& p, const NeighborView& n
 // window in a simd loop, (2) the touching slots gathered in order (contacts that just ended
 // cleared), (3) their forces in a simd loop, (4) the owners' shares added in slot order; then
 // the far slots in windows the same way, where only slots with a contact enter the batch and a
-// slot that starts to touch is marked. The step is bound by memory latency: (2) prefetches the
-// history of the window and the touching slots' partner shares (measured: pair kernel ~1.4x
-// faster on the 50k bed), and the partners' state is fetched ahead (prefetch_partner_window).
-// Returns how many far slots it marked.
+// slot that starts to touch is marked; last, each owner's force is its shares plus, where the
+// kernel sums them (direct_sum), its near partner shares. The step is bound by memory latency:
+// (2) prefetches the history of the window and the partner shares stored in the reverse list
+// (measured: pair kernel ~1.4x faster on the 50k bed), and the partners' state is fetched
+// ahead (open_partner_window). acc: the owners' sums, zero on entry and left zero (cleared as
+// they are read, not by a memset per block: 3 % of the kernel). Returns how many far slots it
+// marked.
 // Views by value: locals that the byte stores to `touching` cannot alias.
 template <RollingModel Rolling, bool HasBonds>
 long pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                           const PartnerShareView share, const PairParams* params, int n_materials,
                           const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
-                          int i0, int i1, int* fetched_to) {
-  prefetch_partner_window(p, nl, i0, i1, fetched_to);
-  double acc[6][kPairBlock] = {};
+                          int i0, int i1, int part_end, int* fetched_to,
+                          double (*acc)[kPairBlock]) {
+  open_partner_window(p, nl, i0, i1, part_end, fetched_to);
   int32_t batch[kPairBatch], batch_owner[kPairBatch];
   uint8_t overlaps[kPairBatch];
   const int end = nl.start[i1];
@@ -254,7 +307,7 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
       const uint8_t touch = overlaps[k] & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
       if (share.touching[s] > touch) end_pair_contact(s, nl.rev_pos[s], h, share);  // just ended
       share.touching[s] = touch;
-      if (touch) {
+      if (touch && !nl.direct_sum[nl.partner[s]]) {
         const int q = nl.rev_pos[s];
         __builtin_prefetch(share.fx + q, 1); __builtin_prefetch(share.fy + q, 1);
         __builtin_prefetch(share.fz + q, 1); __builtin_prefetch(share.tx + q, 1);
@@ -292,9 +345,16 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
     batch_forces<Rolling, true>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
                                 count, near, i0, acc);
   }
-  for (int k = i0; k < i1; ++k) {
-    store3(p.fx, p.fy, p.fz, k, Vec3{acc[0][k - i0], acc[1][k - i0], acc[2][k - i0]});
-    store3(p.tx, p.ty, p.tz, k, Vec3{acc[3][k - i0], acc[4][k - i0], acc[5][k - i0]});
+  for (int k = i0; k < i1; ++k) {  // near partner shares + own = own + near partner shares
+    Vec3 f{acc[0][k - i0], acc[1][k - i0], acc[2][k - i0]};
+    Vec3 t{acc[3][k - i0], acc[4][k - i0], acc[5][k - i0]};
+    for (int a = 0; a < 6; ++a) acc[a][k - i0] = 0.0;
+    if (nl.direct_sum[k]) {
+      f = load3(p.fx, p.fy, p.fz, k) + f;
+      t = load3(p.tx, p.ty, p.tz, k) + t;
+    }
+    store3(p.fx, p.fy, p.fz, k, f);
+    store3(p.tx, p.ty, p.tz, k, t);
   }
   return wanted;
 }
@@ -336,15 +396,18 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
   }
 #else
   const int n_blocks = (n + kPairBlock - 1) / kPairBlock;
+  // The parts of direct_sum (kernels/neighbor_list.h), each in block order by one thread.
 #pragma omp parallel reduction(+ : wanted)
-  {
-    int fetched_to = 0;  // this thread's partner prefetch has reached this storage index
-#pragma omp for schedule(static)
-    for (int b = 0; b < n_blocks; ++b) {
+  for (int t = omp_get_thread_num(); t < nl.parts; t += omp_get_num_threads()) {
+    const int b1 = part_block(n_blocks, nl.parts, t + 1);
+    const int part_end = b1 * kPairBlock < n ? b1 * kPairBlock : n;
+    int fetched_to = 0;  // this part's partner window has reached this storage index
+    double acc[6][kPairBlock] = {};
+    for (int b = part_block(n_blocks, nl.parts, t); b < b1; ++b) {
       const int i0 = b * kPairBlock, i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
       wanted += pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
                                                         bond_of_slot, bond_broken, dt, i0, i1,
-                                                        &fetched_to);
+                                                        part_end, &fetched_to, acc);
     }
   }
 #endif
@@ -352,7 +415,9 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
 }
 
 // The contacts that far slots start at this step, after claim_far_contacts gave them storage
-// (contacts `first` on): their forces, added to the owner's in slot order (after the kernel's).
+// (contacts `first` on): their forces, added to the owner's in slot order, after the kernel's
+// and the owner's near partner shares (added here unless the kernel did, direct_sum; the
+// assembly then leaves them out: owns_far_contact 3).
 template <RollingModel Rolling, bool HasBonds>
 void start_far_contacts(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                         const PartnerShareView share, const PairParams* params, int n_materials,
@@ -363,9 +428,15 @@ void start_far_contacts(const ParticleView p, const NeighborView nl, const PairH
               bond_broken)
   for (int i = 0; i < n; ++i) {
     if (nl.owns_far_contact[i] != 2) continue;
-    nl.owns_far_contact[i] = 1;
+    nl.owns_far_contact[i] = 3;
     const int near = nl.far_start[0];
     Vec3 f_i = load3(p.fx, p.fy, p.fz, i), t_i = load3(p.tx, p.ty, p.tz, i);
+    const bool near_shares = !nl.direct_sum[i];
+    const ForceAndTorque s = near_partner_shares(nl, share, i, near_shares);
+    if (near_shares) {
+      f_i = f_i + s.f;
+      t_i = t_i + s.t;
+    }
     for (int s = nl.far_start[i]; s < nl.far_start[i + 1]; ++s) {
       const int c = nl.far_contact[s - near];
       PairContactResult pc;

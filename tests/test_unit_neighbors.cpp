@@ -334,6 +334,11 @@ TEST(Neighbors, ContactHistorySurvivesResort) {
 
 // Determinism: the same configuration run twice in one process gives bitwise identical states,
 // and so does a run on 1 thread against one on 2 threads (fixed summation order everywhere).
+// On 1 thread the CPU pair kernel sums every particle's near partner shares itself; on 2, the
+// particles at the start of the second part, reached from the first, go through the reverse
+// list instead (kernels/neighbor_list.h, direct_sum): both ways must give the same bits (a sum
+// in another order differs within the 1000 steps). The device builds take the reverse list
+// for every particle; tests/compare_builds.sh checks that they agree with the CPU build.
 TEST(Neighbors, RunsAreBitwiseDeterministicAcrossRepeatsAndThreadCounts) {
   const SimulationConfig c = packing_scene(sheared_packing());
   const long steps = 1000;
@@ -341,16 +346,27 @@ TEST(Neighbors, RunsAreBitwiseDeterministicAcrossRepeatsAndThreadCounts) {
     const ScopedThreads team(threads);
     Simulation sim(c);
     sim.advance(steps);
-    return std::make_pair(sim.download(), sim.counters().rebuilds);
+    return std::make_pair(sim.download(), sim.counters());
   };
   const auto first = run(2);
   const auto second = run(2);
   const auto single = run(1);
-  std::printf("[ determinism ] %ld steps, %ld rebuilds each\n", steps, first.second);
-  EXPECT_GT(first.second, 1);
+  const long n = static_cast<long>(c.particles.size());
+  std::printf("[ determinism ] %ld steps, %ld rebuilds each; direct partner sums: %ld of %ld "
+              "on 2 threads, %ld on 1\n",
+              steps, first.second.rebuilds, first.second.direct_sums, n,
+              single.second.direct_sums);
+  EXPECT_GT(first.second.rebuilds, 1);
   EXPECT_TRUE(bitwise_equal(first.first, second.first)) << "repeat run differs";
   EXPECT_TRUE(bitwise_equal(first.first, single.first)) << "1 thread differs from 2";
-  EXPECT_EQ(first.second, single.second);
+  EXPECT_EQ(first.second.rebuilds, single.second.rebuilds);
+#if !defined(ODEM_OFFLOAD_DEVICE)
+  EXPECT_GT(first.second.direct_sums, n / 2);  // both ways taken on 2 threads
+  EXPECT_LT(first.second.direct_sums, n);
+  EXPECT_EQ(single.second.direct_sums, n);
+#else
+  EXPECT_EQ(first.second.direct_sums, 0);
+#endif
 }
 
 // The contact pool (kernels/neighbor_list.h) only decides where the contacts that start between
