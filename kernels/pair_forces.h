@@ -10,7 +10,8 @@
 // The owner's share goes straight into its force/torque; the partner's share is written at the
 // slot's place in the reverse list (near slots) or at its contact (far slots that claimed one,
 // kernels/neighbor_list.h) and summed per particle in kernels/force_assembly.h; a slot not in
-// contact holds a zero share there. A far slot that starts to touch is only marked by the
+// contact holds a zero share there. The CPU kernel adds a near slot's partner share straight
+// into the partner's force instead, where one thread writes all of them (direct_sum). A far slot that starts to touch is only marked by the
 // kernel (it has no contact storage yet); the contacts are claimed after it
 // (NeighborList::claim_far_contacts) and start_far_contacts computes their forces. Templated on the rolling model so a
 // scene pays only for the model it uses, and on HasBonds: pairs joined by an intact bond get no
