@@ -58,7 +58,7 @@ struct NeighborView {
                               // itself (mark_direct_sums); 0: they go through the reverse list
   uint8_t* owner_in_block;    // CPU build: each slot's owner i as i % kOwnerBlock
   int32_t* claims;            // far slots marked kStartsContact in each chunk of kClaimChunk
-  int parts;                  // CPU pair kernel: its owner blocks in this many parts (part_block)
+  int parts;                  // CPU pair kernel: its owners in this many parts (part_first_owner)
 };
 
 constexpr long kClaimChunk = 1024;  // far slots per chunk (one device thread) when contacts are claimed
@@ -67,10 +67,12 @@ constexpr long kClaimChunk = 1024;  // far slots per chunk (one device thread) w
 // slot from its block's first owner and owner_in_block.
 constexpr int kOwnerBlock = 256;
 
-// CPU pair kernel: the first owner block of part t when n_blocks are split into `parts`
-// contiguous parts, one thread's work each.
-inline int part_block(int n_blocks, int parts, int t) {
-  return static_cast<int>(static_cast<long>(n_blocks) * t / parts);
+// CPU pair kernel: the first owner of part t (n for t = parts) when the n owners, in blocks of
+// kOwnerBlock, are split into `parts` contiguous runs of whole blocks, one thread's work each.
+inline int part_first_owner(int n, int parts, int t) {
+  const long n_blocks = (n + kOwnerBlock - 1) / kOwnerBlock;
+  const int i = static_cast<int>(n_blocks * t / parts) * kOwnerBlock;
+  return i < n ? i : n;
 }
 
 constexpr int32_t kNoContact = -1, kStartsContact = -2;
@@ -501,13 +503,11 @@ class NeighborList {
     direct_sums_ = 0;
 #else
     parts_ = omp_get_max_threads();
-    const int n_blocks = (n + kOwnerBlock - 1) / kOwnerBlock;
     const int32_t* start = start_.data();
     const int32_t* partner = partner_.data();
     std::fill(direct, direct + n, uint8_t{1});
     for (int t = 0; t + 1 < parts_; ++t) {  // host memory; one pass over the near slots
-      const int i0 = part_block(n_blocks, parts_, t) * kOwnerBlock;
-      const int i1 = std::min(n, part_block(n_blocks, parts_, t + 1) * kOwnerBlock);
+      const int i0 = part_first_owner(n, parts_, t), i1 = part_first_owner(n, parts_, t + 1);
       for (int i = i0; i < i1; ++i)
         for (int s = start[i]; s < start[i + 1]; ++s)
           if (partner[s] >= i1) direct[partner[s]] = 0;

@@ -396,16 +396,14 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
     store3(p.tx, p.ty, p.tz, i, t_i);
   }
 #else
-  const int n_blocks = (n + kPairBlock - 1) / kPairBlock;
   // The parts of direct_sum (kernels/neighbor_list.h), each in block order by one thread.
 #pragma omp parallel reduction(+ : wanted)
   for (int t = omp_get_thread_num(); t < nl.parts; t += omp_get_num_threads()) {
-    const int b1 = part_block(n_blocks, nl.parts, t + 1);
-    const int part_end = b1 * kPairBlock < n ? b1 * kPairBlock : n;
+    const int part_end = part_first_owner(n, nl.parts, t + 1);
     int fetched_to = 0;  // this part's partner window has reached this storage index
     double acc[6][kPairBlock] = {};
-    for (int b = part_block(n_blocks, nl.parts, t); b < b1; ++b) {
-      const int i0 = b * kPairBlock, i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
+    for (int i0 = part_first_owner(n, nl.parts, t); i0 < part_end; i0 += kPairBlock) {
+      const int i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
       wanted += pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
                                                         bond_of_slot, bond_broken, dt, i0, i1,
                                                         part_end, &fetched_to, acc);
