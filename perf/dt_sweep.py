@@ -11,20 +11,24 @@ half the skin) and any other --set key (--axis), on:
              against Hertz theory (tests/physics_helpers.h: hertz_impact).
   crater     a small crater impact (default cases/crater/demo.toml, run to a fixed end time without
              the early stop, no figures): error = the largest relative change of the crater
-             diameter D_c, the penetration depth delta and the broken bonds against a reference
-             run at a quarter of the smallest dt (engine's skin); the RMS distance of the final
-             projectile-grain positions from the reference (in grain diameters) is reported too.
+             diameter D_c, the crater depth, the penetration depth delta and the broken bonds
+             against a reference run at a quarter of the smallest dt (engine's skin); the RMS
+             distance of the final projectile-grain positions from the reference (in grain
+             diameters) is reported too.
              With --ensemble N every crater setting and the reference run N times, member k
              with the projectile's centre moved sideways by up to --ensemble-offset (k = 0 not
              moved): an impact is chaotic, so a setting's error is then the relative
              difference of its ensemble means from the reference's, given with its standard
              error, and "within the tolerance" means error + 2 standard errors below it.
+             With --trend that error comes instead from least-squares lines of each metric
+             against dt through every run (crater_trend).
 
 Writes OUT/dt_sweep.csv, OUT/dt_sweep.md and OUT/dt_sweep.png (stepping wall time, or with
 --cost cpu the CPU time of one-thread runs, against error,
 Pareto front marked) and names, per scene, the cheapest setting within the tolerance.
 """
 import argparse
+import concurrent.futures
 import csv
 import itertools
 import math
@@ -147,8 +151,8 @@ def crater_values(run):
     crater = run.summary.get("crater", {})
     number = lambda x: math.nan if x is None else float(x)
     grains = {int(r["id"]): r for r in odem_runs.read_csv(run.out / "crater" / "projectile_grains.csv")}
-    return {"D_c": number(crater.get("diameter")), "delta": number(crater.get("penetration_depth")),
-            "broken_bonds": run.summary["counts"]["broken_bonds"], "grains": grains}
+    return {"D_c": number(crater.get("diameter")), "depth": number(crater.get("depth")),
+            "delta": number(crater.get("penetration_depth")), "broken_bonds": run.summary["counts"]["broken_bonds"], "grains": grains}
 
 
 def relative(a, b):
@@ -160,12 +164,19 @@ def relative(a, b):
     return abs(a - b) / abs(b) if b else (0.0 if a == b else math.inf)
 
 
-CRATER_METRICS = ("D_c", "delta", "broken_bonds")
+CRATER_METRICS = ("D_c", "depth", "delta", "broken_bonds")
+
+
+# The R2 low-discrepancy sequence (Roberts 2018): u_k = frac(k / g + 1/2), v_k = frac(k / g^2 + 1/2),
+# g the plastic number (g^3 = g + 1). Every prefix of it covers the unit square evenly.
+PLASTIC = 1.324717957244746
 
 
 def member_offsets(case, members, radius):
-    """--set values of ensemble member k (< members): the projectile's centre moved on a
-    golden-angle spiral of radius `radius` (member 0 where the case puts it)."""
+    """--set values of ensemble member k (< members): the projectile's centre moved to a point
+    spread evenly over the disc of radius `radius` (member 0 where the case puts it). Member k's
+    move does not depend on `members`, and the first n members of any ensemble sample the disc
+    evenly, so settings run with different ensemble sizes sample the same impacts."""
     with open(case, "rb") as f:
         agglomerates = tomllib.load(f).get("agglomerate", [])
     if not agglomerates or "center" not in agglomerates[0]:
@@ -174,7 +185,8 @@ def member_offsets(case, members, radius):
     centre = agglomerates[0]["center"]
     sets = [{}]
     for k in range(1, members):
-        r, a = radius * math.sqrt(k / (members - 1)), k * math.pi * (3 - math.sqrt(5))
+        u, v = (k / PLASTIC + 0.5) % 1.0, (k / PLASTIC ** 2 + 0.5) % 1.0
+        r, a = radius * math.sqrt(u), 2 * math.pi * v  # sqrt: uniform over the disc's area
         moved = [centre[0] + r * math.cos(a), centre[1] + r * math.sin(a), centre[2]]
         sets.append({"agglomerate.0.center": "[" + ", ".join(repr(x) for x in moved) + "]"})
     return sets
@@ -212,10 +224,54 @@ def crater_ensemble_metrics(members, references):
     return m
 
 
+def crater_trend(points, dt_ref):
+    """Least-squares line value = a + b dt through the (dt, value) of every run of every setting
+    and of the reference. An impact is chaotic, so one setting's ensemble mean scatters far more
+    than dt moves it; the line pools all runs to find the dt dependence. Returns a, b, the
+    standard error of b (from the residual scatter) and chi2, dof: the setting means about the
+    line in units of their standard errors (chi2 near dof when a line describes them)."""
+    points = [(t, v) for t, v in points if math.isfinite(v)]
+    n = len(points)
+    if n < 3 or len({t for t, _ in points}) < 2:
+        return None
+    tm = sum(t for t, _ in points) / n
+    vm = sum(v for _, v in points) / n
+    sxx = sum((t - tm) ** 2 for t, _ in points)
+    b = sum((t - tm) * (v - vm) for t, v in points) / sxx
+    a = vm - b * tm
+    s2 = sum((v - a - b * t) ** 2 for t, v in points) / (n - 2)
+    chi2, groups = 0.0, 0
+    for t in sorted({t for t, _ in points}):
+        mean, se = mean_and_error([v for u, v in points if u == t])
+        if se > 0:
+            chi2 += ((mean - a - b * t) / se) ** 2
+            groups += 1
+    return {"a": a, "b": b, "b_se": math.sqrt(s2 / sxx), "value_at_reference": a + b * dt_ref,
+            "chi2": chi2, "dof": groups - 2}
+
+
+def crater_trend_metrics(dt, fits, dt_ref):
+    """The error of a setting at dt from the fitted lines: |b (dt - dt_ref)| / |line at dt_ref|,
+    its standard error |dt - dt_ref| b_se / |line at dt_ref|; error and error_bound over them."""
+    m, errors, bounds = {}, [], []
+    for k, fit in fits.items():
+        if fit is None or fit["value_at_reference"] == 0:
+            continue
+        scale = abs(fit["value_at_reference"])
+        m[k + "_trend_error"] = abs(fit["b"] * (dt - dt_ref)) / scale
+        m[k + "_trend_error_se"] = abs(dt - dt_ref) * fit["b_se"] / scale
+        errors.append(m[k + "_trend_error"])
+        bounds.append(m[k + "_trend_error"] + 2 * m[k + "_trend_error_se"])
+    m["error"] = max(errors) if errors else math.nan
+    m["error_bound"] = max(bounds) if bounds else math.nan
+    return m
+
+
 def crater_metrics(case, run, reference):
     v, ref = crater_values(run), crater_values(reference)
-    m = {"D_c": v["D_c"], "delta": v["delta"], "broken_bonds": v["broken_bonds"],
+    m = {"D_c": v["D_c"], "depth": v["depth"], "delta": v["delta"], "broken_bonds": v["broken_bonds"],
          "D_c_error": relative(v["D_c"], ref["D_c"]),
+         "depth_error": relative(v["depth"], ref["depth"]),
          "delta_error": relative(v["delta"], ref["delta"]),
          "broken_error": abs(v["broken_bonds"] - ref["broken_bonds"]) / max(ref["broken_bonds"], 1)}
     shared = sorted(set(v["grains"]) & set(ref["grains"]))
@@ -225,7 +281,8 @@ def crater_metrics(case, run, reference):
         diameter = 2 * float(ref["grains"][shared[0]]["radius"])
         m["position_rms_diameters"] = math.sqrt(sum(square) / len(square)) / diameter
     # A metric the reference does not have (no crater yet: D_c is null) is left out.
-    errors = [e for e in (m["D_c_error"], m["delta_error"], m["broken_error"]) if not math.isnan(e)]
+    errors = [e for e in (m["D_c_error"], m["depth_error"], m["delta_error"], m["broken_error"])
+              if not math.isnan(e)]
     m["error"] = max(errors) if errors else math.nan
     return m
 
@@ -246,7 +303,15 @@ def floats(text):
     return [float(x) for x in text.split(",")]
 
 
-def sweep_scene(name, args, rows, spread):
+def fraction_sizes(text):
+    """'4:60,2:40' -> {4.0: 60, 2.0: 40}."""
+    try:
+        return {float(f): int(n) for f, n in (item.split(":") for item in text.split(","))}
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text}: expected FRACTION:MEMBERS,...") from None
+
+
+def sweep_scene(name, args, rows, spread, trends):
     family, case, fractions, skins = SCENES[name]
     if name == "crater":
         case = Path(args.crater_case)
@@ -258,8 +323,10 @@ def sweep_scene(name, args, rows, spread):
     if family == "crater":
         base = {"simulation.end_time": repr(args.end_time), "simulation.stop_kinetic_energy": "0.0",
                 "analysis.figures": "false", "output.snapshot_every": "0.0"}
-    ensemble = family == "crater" and args.ensemble > 1
-    members = member_offsets(case, args.ensemble, args.ensemble_offset) if ensemble else [{}]
+    sizes = {f: args.members.get(f, args.ensemble) for f in fractions}
+    sizes["reference"] = args.reference_members or args.ensemble
+    ensemble = family == "crater" and max(sizes.values()) > 1
+    members = member_offsets(case, max(sizes.values()), args.ensemble_offset) if ensemble else [{}]
     scratch = args.out / "runs" / name
     shutil.rmtree(scratch, ignore_errors=True)
     dt_max, limiting = odem_runs.dt_limit(args.odem, case, base, scratch / "probe")
@@ -275,18 +342,18 @@ def sweep_scene(name, args, rows, spread):
 
     reference = None
 
-    def run_members(tag, sets):
-        """The runs of one setting, one per ensemble member; stops at the first that fails."""
-        runs = []
-        for k, moved in enumerate(members):
-            runs.append(run_one(tag + (f"_m{k}" if ensemble else ""), {**sets, **moved}))
-            if runs[-1].exit_code != 0:
-                break
-        return runs
+    def run_members(tag, sets, size):
+        """The runs of one setting, one per ensemble member (the first `size`), --jobs at a
+        time; a failed run, if any, comes last."""
+        def member(k):
+            return run_one(tag + (f"_m{k}" if ensemble else ""), {**sets, **members[k]})
+        with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
+            runs = list(pool.map(member, range(size if ensemble else 1)))
+        return sorted(runs, key=lambda r: r.exit_code != 0)
 
     if family == "crater":
         dt_ref = min(fractions) * dt_max / 4
-        references = run_members("reference", {"simulation.dt": repr(dt_ref)})
+        references = run_members("reference", {"simulation.dt": repr(dt_ref)}, sizes["reference"])
         if references[-1].exit_code != 0:
             raise SystemExit(f"dt_sweep: the reference run of {name} failed")
         reference = references[0]
@@ -306,11 +373,12 @@ def sweep_scene(name, args, rows, spread):
             print(f"  twin dt {row['dt']:.6g} s: error {row['error']:.3g} (the chaotic spread)", flush=True)
             spread[name] = row
     extra = [[(k, v) for v in values] for k, values in args.axis]
+    settings = []
     for fraction, skin, *others in itertools.product(fractions, skins, *extra):
         dt = fraction * dt_max
         sets = {"simulation.dt": repr(dt), "simulation.skin": repr(skin), **dict(others)}
         tag = f"dt{fraction:g}_skin{skin:g}" + "".join(f"_{k}={v}" for k, v in others)
-        runs = run_members(tag, sets)
+        runs = run_members(tag, sets, sizes[fraction])
         r = runs[-1]
         row = {"scene": name, "dt": dt, "dt_fraction": fraction, "skin": skin,
                **dict(others), "exit_code": r.exit_code,
@@ -329,7 +397,25 @@ def sweep_scene(name, args, rows, spread):
         print(f"  {tag}: error {row['error']:.3g}, stepping {row.get('wall_seconds', math.nan):.3g} s",
               flush=True)
         rows.append(row)
+        settings.append((row, runs))
+    if args.trend and family == "crater":
+        fit_trend(name, settings, references, dt_ref, trends)
     return dt_max, limiting
+
+
+def fit_trend(name, settings, references, dt_ref, trends):
+    """--trend: replaces each setting's error by that of the lines fitted through all runs."""
+    done = [(row, runs) for row, runs in settings if row["exit_code"] == 0]
+    points = {k: [(dt_ref, float(crater_values(r)[k])) for r in references] for k in CRATER_METRICS}
+    for row, runs in done:
+        for k in CRATER_METRICS:
+            points[k] += [(row["dt"], float(crater_values(r)[k])) for r in runs]
+    fits = {k: crater_trend(v, dt_ref) for k, v in points.items()}
+    trends[name] = {"dt_ref": dt_ref, "runs": len(references) + sum(len(r) for _, r in done), "fits": fits}
+    for row, _ in done:
+        row.update(crater_trend_metrics(row["dt"], fits, dt_ref))
+        print(f"  trend dt {row['dt']:.3g} s: error {row['error']:.3g}, bound {row['error_bound']:.3g}",
+              flush=True)
 
 
 def pareto(rows):
@@ -356,7 +442,7 @@ def setting(r, axes):
             "".join(f", {k} = {r[k]}" for k, _ in axes))
 
 
-def write_outputs(rows, limits, spread, args):
+def write_outputs(rows, limits, spread, trends, args):
     fields = []
     for r in rows + list(spread.values()):
         fields += [k for k in r if k not in fields]
@@ -370,7 +456,7 @@ def write_outputs(rows, limits, spread, args):
     for name, (dt_max, limiting) in limits.items():
         scene_rows = [r for r in rows if r["scene"] == name]
         metrics = [k for k in fields if k.endswith(("_error", "_se")) or
-                   k in ("D_c", "delta", "broken_bonds", "position_rms_diameters", "members",
+                   k in ("D_c", "depth", "delta", "broken_bonds", "position_rms_diameters", "members",
                          "error_bound")]
         metrics = [k for k in metrics if any(k in r for r in scene_rows)]
         front = pareto(scene_rows)
@@ -392,6 +478,8 @@ def write_outputs(rows, limits, spread, args):
                       f"{t['error']:.3g} (" + ", ".join(f"{k} {t[k]:.3g}" for k in metrics
                                                        if k.endswith("_error") or k == "position_rms_diameters")
                       + "): no setting can be shown closer to the reference than that."]
+        if name in trends:
+            lines += trend_lines(trends[name], scene_rows, args)
         best = cheapest(scene_rows, args.tolerance)
         lines += ["", f"Cheapest within {100 * args.tolerance:g} %: " +
                   (setting(best, args.axis) + f", {best['wall_seconds']:.3g} s, error "
@@ -400,6 +488,26 @@ def write_outputs(rows, limits, spread, args):
               (setting(best, args.axis) if best else "none"))
     (args.out / "dt_sweep.md").write_text("\n".join(lines))
     plot(rows, limits, spread, args)
+
+
+def trend_lines(trend, scene_rows, args):
+    """The fitted lines and, per metric, the cheapest setting within the tolerance by them."""
+    lines = ["", f"Lines value = a + b dt through all {trend['runs']} runs (--trend); error of a "
+             f"setting = |b (dt - dt_ref)| / |a + b dt_ref|, dt_ref = {trend['dt_ref']:.3g} s:", "",
+             "| metric | a + b dt_ref | b (per s) | b SE | chi2 of the setting means / dof | "
+             f"cheapest within {100 * args.tolerance:g} % (error + 2 SE) |", "|---|---|---|---|---|---|"]
+    for k, fit in trend["fits"].items():
+        if fit is None:
+            lines.append(f"| {k} | no fit | | | | |")
+            continue
+        within = [r for r in scene_rows if k + "_trend_error" in r and "wall_seconds" in r and
+                  r[k + "_trend_error"] + 2 * r[k + "_trend_error_se"] <= args.tolerance]
+        best = min(within, key=lambda r: r["wall_seconds"]) if within else None
+        lines.append(f"| {k} | {fit['value_at_reference']:.4g} | {fit['b']:.3g} | {fit['b_se']:.3g} | "
+                     f"{fit['chi2']:.2f} / {fit['dof']} | " +
+                     (f"{best['dt_fraction']:g} x recommended ({best[k + '_trend_error']:.2%} "
+                      f"± {best[k + '_trend_error_se']:.2%})" if best else "none") + " |")
+    return lines
 
 
 def plot(rows, limits, spread, args):
@@ -468,6 +576,16 @@ def main():
     p.add_argument("--ensemble-offset", type=float, default=5e-4, metavar="M",
                    help="crater: the largest sideways move of the projectile's centre in an "
                         "ensemble (m; default 5e-4, half a grain diameter)")
+    p.add_argument("--members", type=fraction_sizes, default={}, metavar="F:N,...",
+                   help="crater: ensemble size per dt fraction, e.g. 4:60,2:40,1:20 (others --ensemble)")
+    p.add_argument("--reference-members", type=int, default=0, metavar="N",
+                   help="crater: ensemble size of the reference (default --ensemble)")
+    p.add_argument("--trend", action="store_true",
+                   help="crater ensembles: a setting's error from least-squares lines of every metric "
+                        "against dt through all runs (reference included) instead of from its own "
+                        "ensemble mean: one skin, no --axis")
+    p.add_argument("--jobs", type=int, default=1, metavar="J",
+                   help="ensemble members run J at a time (with --cost cpu, one thread each)")
     p.add_argument("--smoke", action="store_true",
                    help="tiny settings: two dt per scene, one skin, crater to 0.4 ms")
     args = p.parse_args()
@@ -476,6 +594,16 @@ def main():
         p.error("--ensemble must be at least 1")
     if args.ensemble_offset < 0:
         p.error("--ensemble-offset must be >= 0")
+    if args.reference_members < 0 or any(n < 1 for n in args.members.values()):
+        p.error("--members and --reference-members must be at least 1")
+    if args.jobs < 1:
+        p.error("--jobs must be at least 1")
+    if args.jobs > 1 and args.cost != "cpu":
+        p.error("--jobs > 1 shares the cores between runs: time them with --cost cpu")
+    if args.trend and ((args.skins and len(args.skins) > 1) or args.axis):
+        p.error("--trend fits the metrics against dt alone: give one --skins value and no --axis")
+    if args.trend and args.skins is None:
+        args.skins = [0.0]
     scenes = args.scenes.split(",")
     for s in scenes:
         if s not in SCENES:
@@ -483,10 +611,10 @@ def main():
     if args.smoke and args.end_time == p.get_default("end_time"):
         args.end_time = 4e-4
     args.out.mkdir(parents=True, exist_ok=True)
-    rows, limits, spread = [], {}, {}
+    rows, limits, spread, trends = [], {}, {}, {}
     for name in scenes:
-        limits[name] = sweep_scene(name, args, rows, spread)
-    write_outputs(rows, limits, spread, args)
+        limits[name] = sweep_scene(name, args, rows, spread, trends)
+    write_outputs(rows, limits, spread, trends, args)
     print(f"wrote {args.out}/dt_sweep.csv, dt_sweep.md, dt_sweep.png")
     return 0
 

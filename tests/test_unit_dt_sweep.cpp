@@ -1,7 +1,9 @@
 // perf/dt_sweep.py --ensemble: the statistics of ensemble means (checked against values worked
 // out by hand from the definitions: mean, standard error s / sqrt(n), the relative difference of
-// two means and its standard error sqrt(se_a^2 + se_b^2) / |mean_b|), the members' sideways
-// moves, and the refusal of bad options and of a case without a projectile.
+// two means and its standard error sqrt(se_a^2 + se_b^2) / |mean_b|), the --trend lines
+// (ordinary least squares: b = Sxy / Sxx, se(b) = sqrt(s^2 / Sxx), s^2 = residual sum of squares /
+// (n - 2)), the members' sideways moves, and the refusal of bad options and of a case without a
+// projectile.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -79,8 +81,40 @@ print("ok")
   expect_script_passes(script);
 }
 
+// Six runs at dt 1, 2, 3 with values 1, 3 | 3, 5 | 5, 7: the line is 0 + 2 dt through the three
+// means (chi2 0 for 1 degree of freedom), residuals +-1, so s^2 = 6 / 4 and Sxx = 4:
+// se(b) = sqrt(1.5 / 4). With dt_ref = 1 the line there is 2, so the setting at dt 3 has error
+// |2 (3 - 1)| / 2 = 2 and standard error 2 se(b) / 2. NaN values are left out; fewer than three
+// runs, or a single dt, give no line.
+TEST_F(DtSweep, TrendLinesPoolEveryRun) {
+  const std::string script = R"(
+import math, sys
+sys.path.insert(0, ")" + kPerf + R"(")
+import dt_sweep
+nan = float("nan")
+points = [(1, 1.0), (1, 3.0), (2, 3.0), (2, 5.0), (3, 5.0), (3, 7.0), (3, nan)]
+fit = dt_sweep.crater_trend(points, 1.0)
+close = lambda a, b: abs(a - b) < 1e-12 * max(1.0, abs(b))
+assert close(fit["a"], 0.0) and close(fit["b"], 2.0), fit
+assert close(fit["b_se"], math.sqrt(1.5 / 4)), fit
+assert close(fit["value_at_reference"], 2.0), fit
+assert close(fit["chi2"], 0.0) and fit["dof"] == 1, fit
+m = dt_sweep.crater_trend_metrics(3.0, {"D_c": fit, "delta": None}, 1.0)
+assert close(m["D_c_trend_error"], 2.0), m
+assert close(m["D_c_trend_error_se"], math.sqrt(1.5 / 4)), m
+assert "delta_trend_error" not in m, m
+assert close(m["error"], 2.0) and close(m["error_bound"], 2.0 + 2 * math.sqrt(1.5 / 4)), m
+assert dt_sweep.crater_trend([(1, 1.0), (2, 2.0)], 1.0) is None
+assert dt_sweep.crater_trend([(1, 1.0), (1, 2.0), (1, 3.0)], 1.0) is None
+print("ok")
+)";
+  expect_script_passes(script);
+}
+
 // Member 0 keeps the case's centre; the others are moved sideways (z kept), to distinct places
-// no farther than the offset, the last by exactly the offset.
+// no farther than the offset. A member's move does not depend on the ensemble's size, and the
+// moves cover the disc evenly: the mean squared move of 200 members is that of a uniform disc,
+// offset^2 / 2, within 2 %.
 TEST_F(DtSweep, EnsembleMembersMoveTheProjectileSideways) {
   const std::string script = R"(
 import math, sys, tempfile
@@ -95,8 +129,12 @@ moved = [[float(x) for x in s["agglomerate.0.center"].strip("[]").split(",")] fo
 shift = [math.hypot(c[0] - 0.001, c[1] + 0.002) for c in moved]
 assert all(c[2] == 0.01 for c in moved), moved
 assert all(0 < d <= 5e-4 * (1 + 1e-12) for d in shift), shift
-assert abs(shift[-1] - 5e-4) < 1e-15, shift
 assert len({(round(c[0], 12), round(c[1], 12)) for c in moved}) == 5, moved
+more = dt_sweep.member_offsets(case, 200, 5e-4)
+assert more[:6] == sets, (more[:6], sets)
+square = [sum((float(x) - c) ** 2 for x, c in zip(s["agglomerate.0.center"].strip("[]").split(",")[:2],
+                                                  (0.001, -0.002))) for s in more[1:]]
+assert abs(sum(square) / len(square) / (5e-4 ** 2 / 2) - 1) < 0.02, sum(square) / len(square)
 print("ok")
 )";
   expect_script_passes(script);
@@ -109,6 +147,14 @@ TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
   EXPECT_NE(out.find("--ensemble must be at least 1"), std::string::npos) << out;
   EXPECT_EQ(run(sweep + " --ensemble-offset -1 --out " + fs::temp_directory_path().string(), out), 2) << out;
   EXPECT_NE(out.find("--ensemble-offset must be >= 0"), std::string::npos) << out;
+  EXPECT_EQ(run(sweep + " --members 4:0 --out " + fs::temp_directory_path().string(), out), 2) << out;
+  EXPECT_NE(out.find("--members and --reference-members must be at least 1"), std::string::npos) << out;
+  EXPECT_EQ(run(sweep + " --members 4-60 --out " + fs::temp_directory_path().string(), out), 2) << out;
+  EXPECT_NE(out.find("expected FRACTION:MEMBERS"), std::string::npos) << out;
+  EXPECT_EQ(run(sweep + " --jobs 2 --out " + fs::temp_directory_path().string(), out), 2) << out;
+  EXPECT_NE(out.find("time them with --cost cpu"), std::string::npos) << out;
+  EXPECT_EQ(run(sweep + " --trend --skins 0,5e-5 --out " + fs::temp_directory_path().string(), out), 2) << out;
+  EXPECT_NE(out.find("--trend fits the metrics against dt alone"), std::string::npos) << out;
   // A case without a projectile: refused before any run (the odem given does not exist).
   const fs::path dir = fs::temp_directory_path() / ("odem_dt_sweep_case_" + std::to_string(getpid()));
   EXPECT_NE(run(sweep + " --scenes crater --ensemble 2 --crater-case '" + std::string(ODEM_SOURCE_DIR) +
