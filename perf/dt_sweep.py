@@ -328,14 +328,16 @@ def sweep_scene(name, args, rows, spread, trends):
     ensemble = family == "crater" and max(sizes.values()) > 1
     members = member_offsets(case, max(sizes.values()), args.ensemble_offset) if ensemble else [{}]
     scratch = args.out / "runs" / name
-    shutil.rmtree(scratch, ignore_errors=True)
+    if not args.reuse:
+        shutil.rmtree(scratch, ignore_errors=True)
     dt_max, limiting = odem_runs.dt_limit(args.odem, case, base, scratch / "probe")
     print(f"{name}: {case.relative_to(ROOT) if case.is_relative_to(ROOT) else case}: "
           f"recommended dt <= {dt_max:.3g} s ({limiting})", flush=True)
 
     def run_one(tag, sets):
         threads = 1 if args.cost == "cpu" else THREADS[family]
-        r = odem_runs.run(args.odem, case, scratch / tag, {**base, **sets}, threads=threads)
+        r = odem_runs.run(args.odem, case, scratch / tag, {**base, **sets}, threads=threads,
+                          reuse=args.reuse)
         if r.exit_code != 0:
             print(f"  {tag}: exit {r.exit_code}: {r.guard_message()}", flush=True)
         return r
@@ -399,7 +401,9 @@ def sweep_scene(name, args, rows, spread, trends):
         rows.append(row)
         settings.append((row, runs))
     if args.trend and family == "crater":
-        fit_trend(name, settings, references, dt_ref, trends)
+        fitted = [(row, runs) for row, runs in settings
+                  if args.trend_max is None or row["dt_fraction"] <= args.trend_max]
+        fit_trend(name, fitted, references, dt_ref, trends)
     return dt_max, limiting
 
 
@@ -411,7 +415,8 @@ def fit_trend(name, settings, references, dt_ref, trends):
         for k in CRATER_METRICS:
             points[k] += [(row["dt"], float(crater_values(r)[k])) for r in runs]
     fits = {k: crater_trend(v, dt_ref) for k, v in points.items()}
-    trends[name] = {"dt_ref": dt_ref, "runs": len(references) + sum(len(r) for _, r in done), "fits": fits}
+    trends[name] = {"dt_ref": dt_ref, "runs": len(references) + sum(len(r) for _, r in done), "fits": fits,
+                    "fractions": [row["dt_fraction"] for row, _ in done]}
     for row, _ in done:
         row.update(crater_trend_metrics(row["dt"], fits, dt_ref))
         print(f"  trend dt {row['dt']:.3g} s: error {row['error']:.3g}, bound {row['error_bound']:.3g}",
@@ -492,8 +497,10 @@ def write_outputs(rows, limits, spread, trends, args):
 
 def trend_lines(trend, scene_rows, args):
     """The fitted lines and, per metric, the cheapest setting within the tolerance by them."""
-    lines = ["", f"Lines value = a + b dt through all {trend['runs']} runs (--trend); error of a "
-             f"setting = |b (dt - dt_ref)| / |a + b dt_ref|, dt_ref = {trend['dt_ref']:.3g} s:", "",
+    fitted = ", ".join(f"{f:g}" for f in trend["fractions"])
+    lines = ["", f"Lines value = a + b dt through the {trend['runs']} runs of the reference and of the "
+             f"settings at {fitted} x recommended (--trend); error of a setting = |b (dt - dt_ref)| / "
+             f"|a + b dt_ref|, dt_ref = {trend['dt_ref']:.3g} s:", "",
              "| metric | a + b dt_ref | b (per s) | b SE | chi2 of the setting means / dof | "
              f"cheapest within {100 * args.tolerance:g} % (error + 2 SE) |", "|---|---|---|---|---|---|"]
     for k, fit in trend["fits"].items():
@@ -584,6 +591,12 @@ def main():
                    help="crater ensembles: a setting's error from least-squares lines of every metric "
                         "against dt through all runs (reference included) instead of from its own "
                         "ensemble mean: one skin, no --axis")
+    p.add_argument("--trend-max", type=float, metavar="F",
+                   help="--trend: fit the lines through the settings up to F x recommended only "
+                        "(and the reference)")
+    p.add_argument("--reuse", action="store_true",
+                   help="keep the runs in OUT/runs and reuse every finished one run with the same "
+                        "command (to resume a sweep or fit it again) instead of starting afresh")
     p.add_argument("--jobs", type=int, default=1, metavar="J",
                    help="ensemble members run J at a time (with --cost cpu, one thread each)")
     p.add_argument("--smoke", action="store_true",

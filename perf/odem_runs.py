@@ -46,18 +46,26 @@ class Run:
         return "warning: simulation.dt" in self.stderr
 
 
-def run(odem, case, out, sets, strict=False, threads=None):
+def run(odem, case, out, sets, strict=False, threads=None, reuse=False):
     """odem run CASE --out OUT [--strict] --set ... (OMP_NUM_THREADS=threads when given); never
-    raises on a failing run."""
+    raises on a failing run. A finished run records its command in OUT/command.json; with
+    `reuse`, a finished run of the same command in OUT is returned instead of running again."""
     command = [odem, "run", str(case), "--out", str(out)] + set_args(sets)
     if strict:
         command.append("--strict")
     env = dict(os.environ, **({"OMP_NUM_THREADS": str(threads)} if threads else {}))
+    record = {"command": command, "threads": threads}
+    summary_file, record_file = Path(out) / "summary.json", Path(out) / "command.json"
+    if reuse and summary_file.exists() and record_file.exists() and \
+            json.loads(record_file.read_text()) == record:
+        summary = json.loads(summary_file.read_text())
+        return Run(0, "", summary["wall_seconds"], Path(out), summary)
     start = time.monotonic()
     p = subprocess.run(command, capture_output=True, text=True, env=env)
     elapsed = time.monotonic() - start
-    summary_file = Path(out) / "summary.json"
     summary = json.loads(summary_file.read_text()) if p.returncode == 0 and summary_file.exists() else {}
+    if summary:
+        record_file.write_text(json.dumps(record))
     return Run(p.returncode, p.stderr, elapsed, Path(out), summary)
 
 

@@ -140,6 +140,42 @@ print("ok")
   expect_script_passes(script);
 }
 
+// --reuse: a finished run (summary.json) is reused only when its recorded command is the same;
+// another --set value, or no summary (a failed run), runs odem again. The odem here is a script
+// that counts its calls and writes a summary.
+TEST_F(DtSweep, ReuseSkipsOnlyFinishedRunsOfTheSameCommand) {
+  const std::string script = R"(
+import json, os, stat, sys, tempfile
+from pathlib import Path
+sys.path.insert(0, ")" + kPerf + R"(")
+import odem_runs
+root = Path(tempfile.mkdtemp())
+calls = root / "calls"
+fake = root / "odem"
+fake.write_text("#!/bin/sh\necho x >> " + str(calls) + "\nout=$4\nmkdir -p $out\n"
+                "[ \"$6\" = simulation.dt=fail ] && exit 3\n"
+                "echo {\\\"wall_seconds\\\": 2.5} > $out/summary.json\n")
+fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
+count = lambda: len(calls.read_text().split()) if calls.exists() else 0
+out = root / "run"
+r = odem_runs.run(str(fake), "case.toml", out, {"simulation.dt": "1e-7"}, threads=1, reuse=True)
+assert r.exit_code == 0 and r.summary == {"wall_seconds": 2.5} and count() == 1, (r, count())
+r = odem_runs.run(str(fake), "case.toml", out, {"simulation.dt": "1e-7"}, threads=1, reuse=True)
+assert r.exit_code == 0 and r.summary["wall_seconds"] == 2.5 and count() == 1, (r, count())
+r = odem_runs.run(str(fake), "case.toml", out, {"simulation.dt": "1e-7"}, threads=1)
+assert count() == 2, count()
+r = odem_runs.run(str(fake), "case.toml", out, {"simulation.dt": "2e-7"}, threads=1, reuse=True)
+assert count() == 3, count()
+failed = root / "failed"
+for _ in range(2):
+    r = odem_runs.run(str(fake), "case.toml", failed, {"simulation.dt": "fail"}, threads=1, reuse=True)
+    assert r.exit_code == 3 and not (failed / "command.json").exists(), r
+assert count() == 5, count()
+print("ok")
+)";
+  expect_script_passes(script);
+}
+
 TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
   const std::string sweep = kPython + " '" + kPerf + "/dt_sweep.py' --odem /nonexistent/odem";
   std::string out;
