@@ -224,6 +224,24 @@ def crater_ensemble_metrics(members, references):
     return m
 
 
+def chi2_p_value(chi2, dof):
+    """P(X >= chi2) for X chi-squared with dof degrees of freedom: the regularised upper
+    incomplete gamma function Q(dof / 2, chi2 / 2), by its power series (Abramowitz & Stegun
+    6.5.29); NaN for dof < 1."""
+    if dof < 1:
+        return math.nan
+    a, x = dof / 2, chi2 / 2
+    if x <= 0:
+        return 1.0
+    term = total = 1.0 / a
+    n = 0
+    while term > 1e-16 * total:
+        n += 1
+        term *= x / (a + n)
+        total += term
+    return max(0.0, 1.0 - math.exp(a * math.log(x) - x - math.lgamma(a)) * total)
+
+
 def crater_trend(points, dt_ref):
     """Least-squares line value = a + b dt through the (dt, value) of every run of every setting
     and of the reference. An impact is chaotic, so one setting's ensemble mean scatters far more
@@ -247,7 +265,7 @@ def crater_trend(points, dt_ref):
             chi2 += ((mean - a - b * t) / se) ** 2
             groups += 1
     return {"a": a, "b": b, "b_se": math.sqrt(s2 / sxx), "value_at_reference": a + b * dt_ref,
-            "chi2": chi2, "dof": groups - 2}
+            "chi2": chi2, "dof": groups - 2, "p": chi2_p_value(chi2, groups - 2)}
 
 
 def crater_trend_metrics(dt, fits, dt_ref):
@@ -496,12 +514,13 @@ def write_outputs(rows, limits, spread, trends, args):
 
 
 def trend_lines(trend, scene_rows, args):
-    """The fitted lines and, per metric, the cheapest setting within the tolerance by them."""
+    """The fitted lines and, per metric, the cheapest setting within the tolerance by them; none
+    where the line does not describe the setting means (chi2 p-value below 0.05)."""
     fitted = ", ".join(f"{f:g}" for f in trend["fractions"])
     lines = ["", f"Lines value = a + b dt through the {trend['runs']} runs of the reference and of the "
              f"settings at {fitted} x recommended (--trend); error of a setting = |b (dt - dt_ref)| / "
              f"|a + b dt_ref|, dt_ref = {trend['dt_ref']:.3g} s:", "",
-             "| metric | a + b dt_ref | b (per s) | b SE | chi2 of the setting means / dof | "
+             "| metric | a + b dt_ref | b (per s) | b SE | chi2 of the setting means / dof (p) | "
              f"cheapest within {100 * args.tolerance:g} % (error + 2 SE) |", "|---|---|---|---|---|---|"]
     for k, fit in trend["fits"].items():
         if fit is None:
@@ -510,10 +529,12 @@ def trend_lines(trend, scene_rows, args):
         within = [r for r in scene_rows if k + "_trend_error" in r and "wall_seconds" in r and
                   r[k + "_trend_error"] + 2 * r[k + "_trend_error_se"] <= args.tolerance]
         best = min(within, key=lambda r: r["wall_seconds"]) if within else None
+        verdict = (f"{best['dt_fraction']:g} x recommended ({best[k + '_trend_error']:.2%} "
+                   f"± {best[k + '_trend_error_se']:.2%})" if best else "none")
+        if fit["p"] < 0.05:
+            verdict = "none: the means lie off the line (p < 0.05)"
         lines.append(f"| {k} | {fit['value_at_reference']:.4g} | {fit['b']:.3g} | {fit['b_se']:.3g} | "
-                     f"{fit['chi2']:.2f} / {fit['dof']} | " +
-                     (f"{best['dt_fraction']:g} x recommended ({best[k + '_trend_error']:.2%} "
-                      f"± {best[k + '_trend_error_se']:.2%})" if best else "none") + " |")
+                     f"{fit['chi2']:.2f} / {fit['dof']} ({fit['p']:.2g}) | {verdict} |")
     return lines
 
 
@@ -539,6 +560,12 @@ def plot(rows, limits, spread, args):
         front = pareto(scene_rows)
         ax.plot([r["wall_seconds"] for r in front], [max(r["error"], floor) for r in front],
                 "o-", color="tab:red", mfc="none", ms=9, label="Pareto front")
+        for k, colour in zip(CRATER_METRICS, ("tab:green", "tab:purple", "tab:brown", "tab:olive")):
+            fitted = [r for r in scene_rows if k + "_trend_error" in r]
+            if fitted:  # --trend: each metric's bound, the quantity held against the tolerance
+                ax.plot([r["wall_seconds"] for r in fitted],
+                        [r[k + "_trend_error"] + 2 * r[k + "_trend_error_se"] for r in fitted],
+                        "v--", ms=5, lw=0.8, color=colour, label=f"{k}: trend error + 2 SE")
         ax.axhline(args.tolerance, color="grey", ls="--", lw=0.8, label=f"{100 * args.tolerance:g} %")
         if name in spread:
             ax.axhline(max(spread[name]["error"], floor), color="tab:orange", ls=":", lw=1.2,

@@ -85,7 +85,7 @@ print("ok")
 // means (chi2 0 for 1 degree of freedom), residuals +-1, so s^2 = 6 / 4 and Sxx = 4:
 // se(b) = sqrt(1.5 / 4). With dt_ref = 1 the line there is 2, so the setting at dt 3 has error
 // |2 (3 - 1)| / 2 = 2 and standard error 2 se(b) / 2. NaN values are left out; fewer than three
-// runs, or a single dt, give no line.
+// runs, or a single dt, give no line. The line's chi2 p-value is checked against the chi2 table.
 TEST_F(DtSweep, TrendLinesPoolEveryRun) {
   const std::string script = R"(
 import math, sys
@@ -98,7 +98,12 @@ close = lambda a, b: abs(a - b) < 1e-12 * max(1.0, abs(b))
 assert close(fit["a"], 0.0) and close(fit["b"], 2.0), fit
 assert close(fit["b_se"], math.sqrt(1.5 / 4)), fit
 assert close(fit["value_at_reference"], 2.0), fit
-assert close(fit["chi2"], 0.0) and fit["dof"] == 1, fit
+assert close(fit["chi2"], 0.0) and fit["dof"] == 1 and fit["p"] == 1.0, fit
+# chi2 p-values at the tabulated 5 % points (chi2 table, e.g. Abramowitz & Stegun 26.8):
+# 3.841 (1 dof), 5.991 (2), 18.307 (10); and P(X >= 0.5) = 0.9189 for 3 dof.
+for x, dof, want in ((3.841459, 1, 0.05), (5.991465, 2, 0.05), (18.307038, 10, 0.05), (0.5, 3, 0.918891)):
+    assert abs(dt_sweep.chi2_p_value(x, dof) - want) < 1e-6, (x, dof, dt_sweep.chi2_p_value(x, dof))
+assert math.isnan(dt_sweep.chi2_p_value(1.0, 0))
 m = dt_sweep.crater_trend_metrics(3.0, {"D_c": fit, "delta": None}, 1.0)
 assert close(m["D_c_trend_error"], 2.0), m
 assert close(m["D_c_trend_error_se"], math.sqrt(1.5 / 4)), m
