@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -38,10 +39,12 @@ class DtSweep : public ::testing::Test {
     if (std::system((kPython + " -c 'import tomllib' >/dev/null 2>&1").c_str()) != 0)
       GTEST_SKIP() << kPython << " with tomllib (Python >= 3.11) is needed";
   }
-  // Runs a Python script (its asserts are the checks) that ends by printing "ok".
+  // Runs a Python script (its asserts are the checks) that ends by printing "ok", with perf/ on
+  // its module path (dt_sweep, odem_runs).
   static void expect_script_passes(const std::string& script) {
     std::string out;
-    ASSERT_EQ(run(kPython + " -c '" + script + "'", out), 0) << out;
+    const std::string prelude = "import sys\nsys.path.insert(0, \"" + kPerf + "\")\n";
+    ASSERT_EQ(run(kPython + " -c '" + prelude + script + "'", out), 0) << out;
     EXPECT_NE(out.find("ok"), std::string::npos) << out;
   }
 };
@@ -54,7 +57,6 @@ TEST_F(DtSweep, EnsembleMeansAndStandardErrors) {
   const std::string script = R"(
 import math, sys, tempfile
 from pathlib import Path
-sys.path.insert(0, ")" + kPerf + R"(")
 import dt_sweep, odem_runs
 root = Path(tempfile.mkdtemp())
 def fake(k, d_c, delta, broken):
@@ -89,7 +91,6 @@ print("ok")
 TEST_F(DtSweep, TrendLinesPoolEveryRun) {
   const std::string script = R"(
 import math, sys
-sys.path.insert(0, ")" + kPerf + R"(")
 import dt_sweep
 nan = float("nan")
 points = [(1, 1.0), (1, 3.0), (2, 3.0), (2, 5.0), (3, 5.0), (3, 7.0), (3, nan)]
@@ -124,7 +125,6 @@ TEST_F(DtSweep, EnsembleMembersMoveTheProjectileSideways) {
   const std::string script = R"(
 import math, sys, tempfile
 from pathlib import Path
-sys.path.insert(0, ")" + kPerf + R"(")
 import dt_sweep
 case = Path(tempfile.mkdtemp()) / "case.toml"
 case.write_text("[[agglomerate]]\ncenter = [0.001, -0.002, 0.01]\n")
@@ -152,7 +152,6 @@ TEST_F(DtSweep, ReuseSkipsOnlyFinishedRunsOfTheSameCommand) {
   const std::string script = R"(
 import json, os, stat, sys, tempfile
 from pathlib import Path
-sys.path.insert(0, ")" + kPerf + R"(")
 import odem_runs
 root = Path(tempfile.mkdtemp())
 calls = root / "calls"
@@ -184,18 +183,19 @@ print("ok")
 TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
   const std::string sweep = kPython + " '" + kPerf + "/dt_sweep.py' --odem /nonexistent/odem";
   std::string out;
-  EXPECT_EQ(run(sweep + " --ensemble 0 --out " + fs::temp_directory_path().string(), out), 2) << out;
-  EXPECT_NE(out.find("--ensemble must be at least 1"), std::string::npos) << out;
-  EXPECT_EQ(run(sweep + " --ensemble-offset -1 --out " + fs::temp_directory_path().string(), out), 2) << out;
-  EXPECT_NE(out.find("--ensemble-offset must be >= 0"), std::string::npos) << out;
-  EXPECT_EQ(run(sweep + " --members 4:0 --out " + fs::temp_directory_path().string(), out), 2) << out;
-  EXPECT_NE(out.find("--members and --reference-members must be at least 1"), std::string::npos) << out;
-  EXPECT_EQ(run(sweep + " --members 4-60 --out " + fs::temp_directory_path().string(), out), 2) << out;
-  EXPECT_NE(out.find("expected FRACTION:MEMBERS"), std::string::npos) << out;
-  EXPECT_EQ(run(sweep + " --jobs 2 --out " + fs::temp_directory_path().string(), out), 2) << out;
-  EXPECT_NE(out.find("time them with --cost cpu"), std::string::npos) << out;
-  EXPECT_EQ(run(sweep + " --trend --skins 0,5e-5 --out " + fs::temp_directory_path().string(), out), 2) << out;
-  EXPECT_NE(out.find("--trend fits the metrics against dt alone"), std::string::npos) << out;
+  // Each is refused by the argument check (exit 2) with a message naming the option.
+  const std::pair<std::string, std::string> refused[] = {
+      {"--ensemble 0", "--ensemble must be at least 1"},
+      {"--ensemble-offset -1", "--ensemble-offset must be >= 0"},
+      {"--members 4:0", "--members and --reference-members must be at least 1"},
+      {"--members 4-60", "expected FRACTION:MEMBERS"},
+      {"--jobs 2", "time them with --cost cpu"},
+      {"--trend --skins 0,5e-5", "--trend fits the metrics against dt alone"}};
+  for (const auto& [options, message] : refused) {
+    EXPECT_EQ(run(sweep + " " + options + " --out " + fs::temp_directory_path().string(), out), 2)
+        << options << "\n" << out;
+    EXPECT_NE(out.find(message), std::string::npos) << options << "\n" << out;
+  }
   // A case without a projectile: refused before any run (the odem given does not exist).
   const fs::path dir = fs::temp_directory_path() / ("odem_dt_sweep_case_" + std::to_string(getpid()));
   EXPECT_NE(run(sweep + " --scenes crater --ensemble 2 --crater-case '" + std::string(ODEM_SOURCE_DIR) +
