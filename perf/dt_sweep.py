@@ -152,7 +152,8 @@ def crater_values(run):
     number = lambda x: math.nan if x is None else float(x)
     grains = {int(r["id"]): r for r in odem_runs.read_csv(run.out / "crater" / "projectile_grains.csv")}
     return {"D_c": number(crater.get("diameter")), "depth": number(crater.get("depth")),
-            "delta": number(crater.get("penetration_depth")), "broken_bonds": run.summary["counts"]["broken_bonds"], "grains": grains}
+            "delta": number(crater.get("penetration_depth")),
+            "broken_bonds": run.summary["counts"]["broken_bonds"], "grains": grains}
 
 
 def relative(a, b):
@@ -233,6 +234,8 @@ def chi2_p_value(chi2, dof):
     a, x = dof / 2, chi2 / 2
     if x <= 0:
         return 1.0
+    if x > 600:
+        return 0.0  # below 1e-200 for any dof here; the series would overflow
     term = total = 1.0 / a
     n = 0
     while term > 1e-16 * total:
@@ -246,8 +249,9 @@ def crater_trend(points, dt_ref):
     """Least-squares line value = a + b dt through the (dt, value) of every run of every setting
     and of the reference. An impact is chaotic, so one setting's ensemble mean scatters far more
     than dt moves it; the line pools all runs to find the dt dependence. Returns a, b, the
-    standard error of b (from the residual scatter) and chi2, dof: the setting means about the
-    line in units of their standard errors (chi2 near dof when a line describes them)."""
+    standard error of b (from the residual scatter) and chi2, dof, p: the setting means about
+    the line in units of their standard errors, and the chance of a chi2 that large if a line
+    describes them."""
     points = [(t, v) for t, v in points if math.isfinite(v)]
     n = len(points)
     if n < 3 or len({t for t, _ in points}) < 2:
