@@ -227,15 +227,16 @@ def crater_ensemble_metrics(members, references):
 
 def chi2_p_value(chi2, dof):
     """P(X >= chi2) for X chi-squared with dof degrees of freedom: the regularised upper
-    incomplete gamma function Q(dof / 2, chi2 / 2), by its power series (Abramowitz & Stegun
-    6.5.29); NaN for dof < 1."""
+    incomplete gamma function Q(dof / 2, chi2 / 2) = 1 - P, P by its power series (Abramowitz &
+    Stegun 6.5.29), so to an absolute accuracy of ~1e-14: enough for a test at 5 %. NaN for
+    dof < 1."""
     if dof < 1:
         return math.nan
     a, x = dof / 2, chi2 / 2
     if x <= 0:
         return 1.0
     if x > 600:
-        return 0.0  # below 1e-200 for any dof here; the series would overflow
+        return 0.0  # the series would overflow; p is far below its accuracy here
     term = total = 1.0 / a
     n = 0
     while term > 1e-16 * total:
