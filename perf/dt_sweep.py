@@ -433,10 +433,12 @@ def sweep_scene(name, args, rows, spread, trends):
 def fit_trend(name, settings, references, dt_ref, trends):
     """--trend: replaces each setting's error by that of the lines fitted through all runs."""
     done = [(row, runs) for row, runs in settings if row["exit_code"] == 0]
-    points = {k: [(dt_ref, float(crater_values(r)[k])) for r in references] for k in CRATER_METRICS}
-    for row, runs in done:
-        for k in CRATER_METRICS:
-            points[k] += [(row["dt"], float(crater_values(r)[k])) for r in runs]
+    points = {k: [] for k in CRATER_METRICS}
+    for dt, runs in [(dt_ref, references)] + [(row["dt"], runs) for row, runs in done]:
+        for r in runs:
+            values = crater_values(r)  # once per run: it reads the run's projectile_grains.csv
+            for k in CRATER_METRICS:
+                points[k].append((dt, float(values[k])))
     fits = {k: crater_trend(v, dt_ref) for k, v in points.items()}
     trends[name] = {"dt_ref": dt_ref, "runs": len(references) + sum(len(r) for _, r in done), "fits": fits,
                     "fractions": [row["dt_fraction"] for row, _ in done]}
@@ -458,10 +460,10 @@ def pareto(rows):
     return front
 
 
-def cheapest(rows, tolerance):
-    """The cheapest row within the tolerance; an ensemble row must be within it by its error
-    plus two standard errors."""
-    within = [r for r in rows if r.get("error_bound", r["error"]) <= tolerance and "wall_seconds" in r]
+def cheapest(rows, tolerance, bound=lambda r: r.get("error_bound", r["error"])):
+    """The cheapest row within the tolerance by `bound`; by default an ensemble row must be within
+    it by its error plus two standard errors."""
+    within = [r for r in rows if "wall_seconds" in r and bound(r) <= tolerance]
     return min(within, key=lambda r: r["wall_seconds"]) if within else None
 
 
@@ -531,9 +533,8 @@ def trend_lines(trend, scene_rows, args):
         if fit is None:
             lines.append(f"| {k} | no fit | | | | |")
             continue
-        within = [r for r in scene_rows if k + "_trend_error" in r and "wall_seconds" in r and
-                  r[k + "_trend_error"] + 2 * r[k + "_trend_error_se"] <= args.tolerance]
-        best = min(within, key=lambda r: r["wall_seconds"]) if within else None
+        best = cheapest([r for r in scene_rows if k + "_trend_error" in r], args.tolerance,
+                        bound=lambda r: r[k + "_trend_error"] + 2 * r[k + "_trend_error_se"])
         verdict = (f"{best['dt_fraction']:g} x recommended ({best[k + '_trend_error']:.2%} "
                    f"± {best[k + '_trend_error_se']:.2%})" if best else "none")
         if fit["p"] < 0.05:
