@@ -189,6 +189,8 @@ TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
       {"--ensemble-offset -1", "--ensemble-offset must be >= 0"},
       {"--members 4:0", "--members and --reference-members must be at least 1"},
       {"--members 4-60", "expected FRACTION:MEMBERS"},
+      {"--jobs 0", "--jobs must be at least 1"},
+      {"--reference-members -1", "--members and --reference-members must be at least 1"},
       {"--jobs 2", "time them with --cost cpu"},
       {"--trend --skins 0,5e-5", "--trend fits the metrics against dt alone"}};
   for (const auto& [options, message] : refused) {
