@@ -12,7 +12,8 @@ half the skin) and any other --set key (--axis), on:
   crater     a small crater impact (default cases/crater/demo.toml, run to a fixed end time without
              the early stop, no figures): error = the largest relative change of the crater
              diameter D_c, the crater depth, the penetration depth delta and the broken bonds
-             against a reference run at a quarter of the smallest dt (engine's skin); the RMS
+             against a reference run at a quarter of the smallest dt (engine's skin; or at
+             --reference-fraction x recommended); the RMS
              distance of the final projectile-grain positions from the reference (in grain
              diameters) is reported too.
              With --ensemble N every crater setting and the reference run N times, member k
@@ -377,7 +378,7 @@ def sweep_scene(name, args, rows, spread, trends):
         return sorted(runs, key=lambda r: r.exit_code != 0)
 
     if family == "crater":
-        dt_ref = min(fractions) * dt_max / 4
+        dt_ref = reference_dt(fractions, dt_max, args.reference_fraction)
         references = run_members("reference", {"simulation.dt": repr(dt_ref)}, sizes["reference"])
         if references[-1].exit_code != 0:
             raise SystemExit(f"dt_sweep: the reference run of {name} failed")
@@ -428,6 +429,17 @@ def sweep_scene(name, args, rows, spread, trends):
                   if args.trend_max is None or row["dt_fraction"] <= args.trend_max]
         fit_trend(name, fitted, references, dt_ref, trends)
     return dt_max, limiting
+
+
+def reference_dt(fractions, dt_max, reference_fraction):
+    """The reference run's dt: a quarter of the smallest swept dt, or reference_fraction x the
+    recommended dt_max, which must lie below every swept dt."""
+    if reference_fraction is None:
+        return min(fractions) * dt_max / 4
+    if reference_fraction >= min(fractions):
+        raise SystemExit(f"dt_sweep: --reference-fraction {reference_fraction:g} must lie below every "
+                         f"swept dt fraction (the smallest is {min(fractions):g})")
+    return reference_fraction * dt_max
 
 
 def fit_trend(name, settings, references, dt_ref, trends):
@@ -620,6 +632,9 @@ def main():
                    help="crater: ensemble size per dt fraction, e.g. 4:60,2:40,1:20 (others --ensemble)")
     p.add_argument("--reference-members", type=int, default=0, metavar="N",
                    help="crater: ensemble size of the reference (default --ensemble)")
+    p.add_argument("--reference-fraction", type=float, metavar="F",
+                   help="crater: the reference run's dt / recommended dt (default a quarter of the "
+                        "smallest --fractions value), to add settings between it and the others")
     p.add_argument("--trend", action="store_true",
                    help="crater ensembles: a setting's error from least-squares lines of every metric "
                         "against dt through all runs (reference included) instead of from its own "
@@ -642,6 +657,8 @@ def main():
         p.error("--ensemble-offset must be >= 0")
     if args.reference_members < 0 or any(n < 1 for n in args.members.values()):
         p.error("--members and --reference-members must be at least 1")
+    if args.reference_fraction is not None and not args.reference_fraction > 0:
+        p.error("--reference-fraction must be > 0")
     if args.jobs < 1:
         p.error("--jobs must be at least 1")
     if args.jobs > 1 and args.cost != "cpu":

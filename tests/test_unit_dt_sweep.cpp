@@ -180,6 +180,25 @@ print("ok")
   expect_script_passes(script);
 }
 
+// The reference's dt: a quarter of the smallest swept dt by default (the issue's dt/4), or
+// --reference-fraction x recommended, which must lie below every swept dt.
+TEST_F(DtSweep, ReferenceDtIsAQuarterOfTheSmallestOrTheGivenFraction) {
+  const std::string script = R"(
+import dt_sweep
+assert dt_sweep.reference_dt([4, 2, 1], 3e-7, None) == 0.25 * 3e-7
+assert dt_sweep.reference_dt([4, 0.5, 1], 3e-7, None) == 0.125 * 3e-7
+assert dt_sweep.reference_dt([4, 2, 1, 0.5], 3e-7, 0.25) == 0.25 * 3e-7
+for fraction in (0.5, 0.7):
+    try:
+        dt_sweep.reference_dt([4, 2, 1, 0.5], 3e-7, fraction)
+        raise AssertionError(f"{fraction} accepted")
+    except SystemExit as e:
+        assert "must lie below every swept dt fraction (the smallest is 0.5" in str(e), e
+print("ok")
+)";
+  expect_script_passes(script);
+}
+
 TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
   const std::string sweep = kPython + " '" + kPerf + "/dt_sweep.py' --odem /nonexistent/odem";
   std::string out;
@@ -190,6 +209,7 @@ TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
       {"--members 4:0", "--members and --reference-members must be at least 1"},
       {"--members 4-60", "expected FRACTION:MEMBERS"},
       {"--jobs 0", "--jobs must be at least 1"},
+      {"--reference-fraction 0", "--reference-fraction must be > 0"},
       {"--reference-members -1", "--members and --reference-members must be at least 1"},
       {"--jobs 2", "time them with --cost cpu"},
       {"--trend --skins 0,5e-5", "--trend fits the metrics against dt alone"}};
