@@ -230,8 +230,8 @@ def chi2_p_value(chi2, dof):
     """P(X >= chi2) for X chi-squared with dof degrees of freedom: the regularised upper
     incomplete gamma function Q(dof / 2, chi2 / 2) = 1 - P, P by its power series (Abramowitz &
     Stegun 6.5.29), so to an absolute accuracy of ~1e-14: enough for a test at 5 %. NaN for
-    dof < 1."""
-    if dof < 1:
+    dof < 1 or chi2 NaN."""
+    if dof < 1 or math.isnan(chi2):
         return math.nan
     a, x = dof / 2, chi2 / 2
     if x <= 0:
@@ -251,9 +251,15 @@ def crater_trend(points, dt_ref):
     """Least-squares line value = a + b dt through the (dt, value) of every run of every setting
     and of the reference. An impact is chaotic, so one setting's ensemble mean scatters far more
     than dt moves it; the line pools all runs to find the dt dependence. Returns a, b, the
-    standard error of b (from the residual scatter) and chi2, dof, p: the setting means about
-    the line in units of their standard errors, and the chance of a chi2 that large if a line
-    describes them."""
+    standard error of b (from the residual scatter) and chi2, dof, p: the lack of fit of the
+    setting means, and the chance of a chi2 that large if a line describes them.
+
+    Lack of fit (Draper & Smith, Applied Regression Analysis, 3rd ed. 1998, sec. 2.1): chi2 =
+    sum over settings of n_i (mean_i - line)^2 / s_pe^2, s_pe^2 the pure-error variance pooled
+    within the settings, with (settings - 2) degrees of freedom (the F test's statistic times
+    its numerator dof, chi2-distributed when the runs are many). The variance is pooled, as it
+    is for the standard error of b: a setting's own standard error is unreliable for a
+    heavy-tailed count such as the broken bonds (most impacts break 3 or 5, a few 6-15)."""
     points = [(t, v) for t, v in points if math.isfinite(v)]
     n = len(points)
     if n < 3 or len({t for t, _ in points}) < 2:
@@ -264,14 +270,21 @@ def crater_trend(points, dt_ref):
     b = sum((t - tm) * (v - vm) for t, v in points) / sxx
     a = vm - b * tm
     s2 = sum((v - a - b * t) ** 2 for t, v in points) / (n - 2)
-    chi2, groups = 0.0, 0
-    for t in sorted({t for t, _ in points}):
-        mean, se = mean_and_error([v for u, v in points if u == t])
-        if se > 0:
-            chi2 += ((mean - a - b * t) / se) ** 2
-            groups += 1
+    settings = {}
+    for t, v in points:
+        settings.setdefault(t, []).append(v)
+    means = {t: sum(vs) / len(vs) for t, vs in settings.items()}
+    lack = sum(len(vs) * (means[t] - a - b * t) ** 2 for t, vs in settings.items())
+    pure = sum((v - means[t]) ** 2 for t, vs in settings.items() for v in vs)
+    dof_pure, dof = n - len(settings), len(settings) - 2
+    if dof_pure == 0:
+        chi2 = math.nan  # one run per setting: no scatter to measure the lack of fit against
+    elif pure == 0:
+        chi2 = 0.0 if lack == 0 else math.inf
+    else:
+        chi2 = lack / (pure / dof_pure)
     return {"a": a, "b": b, "b_se": math.sqrt(s2 / sxx), "value_at_reference": a + b * dt_ref,
-            "chi2": chi2, "dof": groups - 2, "p": chi2_p_value(chi2, groups - 2)}
+            "chi2": chi2, "dof": dof, "p": chi2_p_value(chi2, dof)}
 
 
 def crater_trend_metrics(dt, fits, dt_ref):
@@ -539,7 +552,7 @@ def trend_lines(trend, scene_rows, args):
     lines = ["", f"Lines value = a + b dt through the {trend['runs']} runs of the reference and of the "
              f"settings at {fitted} x recommended (--trend); error of a setting = |b (dt - dt_ref)| / "
              f"|a + b dt_ref|, dt_ref = {trend['dt_ref']:.3g} s:", "",
-             "| metric | a + b dt_ref | b (per s) | b SE | chi2 of the setting means / dof (p) | "
+             "| metric | a + b dt_ref | b (per s) | b SE | lack-of-fit chi2 / dof (p) | "
              f"cheapest within {100 * args.tolerance:g} % (error + 2 SE) |", "|---|---|---|---|---|---|"]
     for k, fit in trend["fits"].items():
         if fit is None:

@@ -88,6 +88,12 @@ print("ok")
 // se(b) = sqrt(1.5 / 4). With dt_ref = 1 the line there is 2, so the setting at dt 3 has error
 // |2 (3 - 1)| / 2 = 2 and standard error 2 se(b) / 2. NaN values are left out; fewer than three
 // runs, or a single dt, give no line. The line's chi2 p-value is checked against the chi2 table.
+// Lack of fit (Draper & Smith sec. 2.1), worked by hand: values 1, 3 | 3, 5 | 5, 7 | 7, 13 at
+// dt 1 | 2 | 3 | 4 have means 2, 4, 6, 10; the line through the 8 runs is -1 + 2.6 dt (Sxx 10,
+// Sxy 26), off the means by 0.4, -0.2, -0.8, 0.6: lack-of-fit sum 2 (0.16 + 0.04 + 0.64 + 0.36)
+// = 2.4. The pure-error variance pooled within the settings is (2 + 2 + 2 + 18) / (8 - 4) = 6,
+// so chi2 = 0.4 with 2 dof, p = exp(-0.2). (Each setting's own standard error would give 0.88:
+// the wide setting at dt 4 would weigh less.) One run per setting leaves no pure error: no p.
 TEST_F(DtSweep, TrendLinesPoolEveryRun) {
   const std::string script = R"(
 import math, sys
@@ -110,6 +116,12 @@ assert close(m["D_c_trend_error"], 2.0), m
 assert close(m["D_c_trend_error_se"], math.sqrt(1.5 / 4)), m
 assert "delta_trend_error" not in m, m
 assert close(m["error"], 2.0) and close(m["error_bound"], 2.0 + 2 * math.sqrt(1.5 / 4)), m
+wide = dt_sweep.crater_trend([(1, 1.0), (1, 3.0), (2, 3.0), (2, 5.0), (3, 5.0), (3, 7.0),
+                              (4, 7.0), (4, 13.0)], 1.0)
+assert close(wide["a"], -1.0) and close(wide["b"], 2.6), wide
+assert close(wide["chi2"], 0.4) and wide["dof"] == 2 and close(wide["p"], math.exp(-0.2)), wide
+single = dt_sweep.crater_trend([(1, 1.0), (2, 2.5), (3, 3.0)], 1.0)
+assert math.isnan(single["chi2"]) and math.isnan(single["p"]) and single["dof"] == 1, single
 assert dt_sweep.crater_trend([(1, 1.0), (2, 2.0)], 1.0) is None
 assert dt_sweep.crater_trend([(1, 1.0), (1, 2.0), (1, 3.0)], 1.0) is None
 print("ok")
