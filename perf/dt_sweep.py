@@ -287,6 +287,11 @@ def crater_trend(points, dt_ref):
             "chi2": chi2, "dof": dof, "p": chi2_p_value(chi2, dof)}
 
 
+def trend_bound(row, k):
+    """A setting's bound on metric k by the fitted line: its error plus two standard errors."""
+    return row[k + "_trend_error"] + 2 * row[k + "_trend_error_se"]
+
+
 def crater_trend_metrics(dt, fits, dt_ref):
     """The error of a setting at dt from the fitted lines: |b (dt - dt_ref)| / |line at dt_ref|,
     its standard error |dt - dt_ref| b_se / |line at dt_ref|; error and error_bound over them."""
@@ -298,7 +303,7 @@ def crater_trend_metrics(dt, fits, dt_ref):
         m[k + "_trend_error"] = abs(fit["b"] * (dt - dt_ref)) / scale
         m[k + "_trend_error_se"] = abs(dt - dt_ref) * fit["b_se"] / scale
         errors.append(m[k + "_trend_error"])
-        bounds.append(m[k + "_trend_error"] + 2 * m[k + "_trend_error_se"])
+        bounds.append(trend_bound(m, k))
     m["error"] = max(errors) if errors else math.nan
     m["error_bound"] = max(bounds) if bounds else math.nan
     return m
@@ -559,7 +564,7 @@ def trend_lines(trend, scene_rows, args):
             lines.append(f"| {k} | no fit | | | | |")
             continue
         best = cheapest([r for r in scene_rows if k + "_trend_error" in r], args.tolerance,
-                        bound=lambda r: r[k + "_trend_error"] + 2 * r[k + "_trend_error_se"])
+                        bound=lambda r: trend_bound(r, k))
         verdict = (f"{best['dt_fraction']:g} x recommended ({best[k + '_trend_error']:.2%} "
                    f"± {best[k + '_trend_error_se']:.2%})" if best else "none")
         if fit["p"] < 0.05:
@@ -595,7 +600,7 @@ def plot(rows, limits, spread, args):
             fitted = [r for r in scene_rows if k + "_trend_error" in r]
             if fitted:  # --trend: each metric's bound, the quantity held against the tolerance
                 ax.plot([r["wall_seconds"] for r in fitted],
-                        [r[k + "_trend_error"] + 2 * r[k + "_trend_error_se"] for r in fitted],
+                        [trend_bound(r, k) for r in fitted],
                         "v--", ms=5, lw=0.8, color=colour, label=f"{k}: trend error + 2 SE")
         ax.axhline(args.tolerance, color="grey", ls="--", lw=0.8, label=f"{100 * args.tolerance:g} %")
         if name in spread:
