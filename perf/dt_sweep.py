@@ -18,9 +18,10 @@ half the skin) and any other --set key (--axis), on:
              diameters) is reported too.
              With --ensemble N every crater setting and the reference run N times, member k
              with the projectile's centre moved sideways by up to --ensemble-offset (k = 0 not
-             moved): an impact is chaotic, so a setting's error is then the relative
-             difference of its ensemble means from the reference's, given with its standard
-             error, and "within the tolerance" means error + 2 standard errors below it.
+             moved): an impact is chaotic, so a setting's error is then the mean difference
+             of its members from the reference's same members (paired), relative to the
+             reference's ensemble mean, given with its standard error, and "within the
+             tolerance" means error + 2 standard errors below it.
              With --trend that error comes instead from least-squares lines of each metric
              against dt through every run (crater_trend).
 
@@ -206,19 +207,27 @@ def mean_and_error(values):
 
 
 def crater_ensemble_metrics(members, references):
-    """Ensemble means of the crater metrics, the relative difference of each from the
-    reference ensemble's (metric_error) and its standard error (metric_se); error = the largest
-    difference, error_bound = the largest difference + 2 standard errors."""
-    m = {"members": len(members)}
+    """Ensemble means of the crater metrics (metric, metric_se) and each one's error against the
+    reference ensemble's mean (metric_error, metric_error_se); error = the largest error,
+    error_bound = the largest error + 2 standard errors.
+
+    Member k of both lists is the same impact (the same sideways move), so the error is paired:
+    the mean of the differences x_k - r_k over the `paired` members both ran, relative to the
+    reference mean, with the standard error of those differences, sd(d) / sqrt(n). The scatter
+    that two runs of one impact share cancels in d (common random numbers); where they share
+    none, as after the impact's chaos has grown, that error is the two-sample one."""
+    m = {"members": len(members), "paired": min(len(members), len(references))}
+    values = [crater_values(r) for r in members]
+    ref_values = [crater_values(r) for r in references]
     errors, bounds = [], []
     for k in CRATER_METRICS:
-        mean, se = mean_and_error([float(crater_values(r)[k]) for r in members])
-        ref, ref_se = mean_and_error([float(crater_values(r)[k]) for r in references])
-        m[k], m[k + "_se"] = mean, se
+        m[k], m[k + "_se"] = mean_and_error([float(v[k]) for v in values])
+        ref = mean_and_error([float(v[k]) for v in ref_values])[0]
         if math.isnan(ref) or ref == 0:
             continue  # a metric the reference lacks (no crater yet) is left out
-        m[k + "_error"] = abs(mean - ref) / abs(ref)
-        m[k + "_error_se"] = math.sqrt(se ** 2 + ref_se ** 2) / abs(ref)
+        difference, se = mean_and_error([float(v[k]) - float(r[k]) for v, r in zip(values, ref_values)])
+        m[k + "_error"] = abs(difference) / abs(ref)
+        m[k + "_error_se"] = se / abs(ref)
         errors.append(m[k + "_error"])
         bounds.append(m[k + "_error"] + 2 * m[k + "_error_se"])
     m["error"] = max(errors) if errors else math.nan
@@ -341,6 +350,13 @@ def parse_axis(text):
     return key, values.split(",")
 
 
+def parse_set(text):
+    key, _, value = text.partition("=")
+    if not key or not value:
+        raise argparse.ArgumentTypeError(f"{text}: expected KEY=VALUE")
+    return key, value
+
+
 def floats(text):
     return [float(x) for x in text.split(",")]
 
@@ -361,10 +377,10 @@ def sweep_scene(name, args, rows, spread, trends):
         fractions, skins = SMOKE[name]
     fractions = args.fractions or fractions
     skins = args.skins if args.skins is not None else skins
-    base = {}
+    base = dict(args.set)
     if family == "crater":
-        base = {"simulation.end_time": repr(args.end_time), "simulation.stop_kinetic_energy": "0.0",
-                "analysis.figures": "false", "output.snapshot_every": "0.0"}
+        base.update({"simulation.end_time": repr(args.end_time), "simulation.stop_kinetic_energy": "0.0",
+                     "analysis.figures": "false", "output.snapshot_every": "0.0"})
     sizes = {f: args.members.get(f, args.ensemble) for f in fractions}
     sizes["reference"] = args.reference_members or args.ensemble
     ensemble = family == "crater" and max(sizes.values()) > 1
@@ -517,7 +533,7 @@ def write_outputs(rows, limits, spread, trends, args):
         scene_rows = [r for r in rows if r["scene"] == name]
         metrics = [k for k in fields if k.endswith(("_error", "_se")) or
                    k in ("D_c", "depth", "delta", "broken_bonds", "position_rms_diameters", "members",
-                         "error_bound")]
+                         "paired", "error_bound")]
         metrics = [k for k in metrics if any(k in r for r in scene_rows)]
         front = pareto(scene_rows)
         lines += [f"## {name}", "", f"Recommended dt <= {dt_max:.3g} s ({limiting}).", "",
@@ -630,6 +646,9 @@ def main():
     p.add_argument("--skins", type=floats, help="simulation.skin values (m), 0 = engine default")
     p.add_argument("--axis", type=parse_axis, action="append", default=[],
                    help="another swept --set key: KEY=V1,V2,... (repeatable)")
+    p.add_argument("--set", type=parse_set, action="append", default=[], metavar="KEY=VALUE",
+                   help="a case key set for every run of every scene (repeatable), e.g. a weaker "
+                        "bond: --set bond.tensile_strength=1.4e7")
     p.add_argument("--crater-case", default=str(ROOT / "cases/crater/demo.toml"))
     p.add_argument("--end-time", type=float, default=0.05, help="crater: simulated s (default 0.05)")
     p.add_argument("--tolerance", type=float, default=0.01, help="error bound (default 0.01)")

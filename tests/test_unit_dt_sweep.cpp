@@ -1,6 +1,6 @@
 // perf/dt_sweep.py --ensemble: the statistics of ensemble means (checked against values worked
-// out by hand from the definitions: mean, standard error s / sqrt(n), the relative difference of
-// two means and its standard error sqrt(se_a^2 + se_b^2) / |mean_b|), the --trend lines
+// out by hand from the definitions: mean, standard error s / sqrt(n), the mean of the paired
+// differences of the same impacts and its standard error sd(d) / sqrt(n)), the --trend lines
 // (ordinary least squares: b = Sxy / Sxx, se(b) = sqrt(s^2 / Sxx), s^2 = residual sum of squares /
 // (n - 2)), the members' sideways moves, and the refusal of bad options and of a case without a
 // projectile.
@@ -50,9 +50,12 @@ class DtSweep : public ::testing::Test {
 };
 
 // Three members with D_c 1, 2, 3 mm against two reference impacts with 2 and 4 mm: mean 2 mm,
-// se 1/sqrt(3) mm; reference mean 3 mm, se 1 mm; error 1/3, its se sqrt(1/3 + 1) / 3 = 0.3849,
-// bound 1/3 + 2 x 0.3849. Broken bonds 5, 5, 5 against 4, 6: error 0, se 1/5. A metric the
-// reference lacks (delta null in every reference) is left out.
+// se 1/sqrt(3) mm; reference mean 3 mm. The error is paired over the two members both ran:
+// differences -1, -2 mm, mean -1.5 mm, sd 1/sqrt(2) mm, se 0.5 mm; relative to 3 mm: error 1/2,
+// se 1/6, bound 1/2 + 2/6. (The two-sample difference of the means would give 1/3.) Broken bonds
+// 5, 5, 5 against 4, 6: differences +1, -1, error 0, se 1/5. Two runs of one impact that move
+// together (D_c 1, 2 against 2, 3 mm) give error 1/2.5 and se 0: the scatter they share cancels.
+// A metric the reference lacks (delta null in every reference) is left out.
 TEST_F(DtSweep, EnsembleMeansAndStandardErrors) {
   const std::string script = R"(
 import math, sys, tempfile
@@ -72,12 +75,16 @@ m = dt_sweep.crater_ensemble_metrics(members, refs)
 close = lambda a, b: abs(a - b) < 1e-12 * max(1.0, abs(b))
 assert m["members"] == 3, m
 assert close(m["D_c"], 2e-3) and close(m["D_c_se"], 1e-3 / math.sqrt(3)), m
-assert close(m["D_c_error"], 1 / 3), m
-assert close(m["D_c_error_se"], math.sqrt(1 / 3 + 1) / 3), m
+assert m["paired"] == 2, m
+assert close(m["D_c_error"], 1 / 2), m
+assert close(m["D_c_error_se"], 1 / 6), m
 assert close(m["broken_bonds_error"], 0.0) and close(m["broken_bonds_error_se"], 0.2), m
 assert "delta_error" not in m, m
-assert close(m["error"], 1 / 3), m
-assert close(m["error_bound"], 1 / 3 + 2 * math.sqrt(1 / 3 + 1) / 3), m
+assert close(m["error"], 1 / 2), m
+assert close(m["error_bound"], 1 / 2 + 2 / 6), m
+together = dt_sweep.crater_ensemble_metrics([fake(5, 1e-3, 1e-3, 5), fake(6, 2e-3, 1e-3, 5)],
+                                            [fake(7, 2e-3, 1e-3, 5), fake(8, 3e-3, 1e-3, 5)])
+assert close(together["D_c_error"], 1 / 2.5) and together["D_c_error_se"] == 0.0, together
 print("ok")
 )";
   expect_script_passes(script);
@@ -220,6 +227,7 @@ TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
       {"--ensemble-offset -1", "--ensemble-offset must be >= 0"},
       {"--members 4:0", "--members and --reference-members must be at least 1"},
       {"--members 4-60", "expected FRACTION:MEMBERS"},
+      {"--set bond.tensile_strength", "expected KEY=VALUE"},
       {"--jobs 0", "--jobs must be at least 1"},
       {"--reference-fraction 0", "--reference-fraction must be > 0"},
       {"--reference-members -1", "--members and --reference-members must be at least 1"},
