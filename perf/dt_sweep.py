@@ -206,7 +206,20 @@ def mean_and_error(values):
     return m, math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1) / len(v))
 
 
-def crater_ensemble_metrics(members, references):
+def broken_bonds_by(run, times):
+    """The broken bonds a run had reached by each of `times` (s): the count of series.csv's last
+    row at or before it (a row every output.track_every steps, so up to that many steps late)."""
+    rows = [(float(r["t"]), int(r["broken_bonds"])) for r in odem_runs.read_csv(run.out / "series.csv")]
+    return [max((b for t, b in rows if t <= time), default=0) for time in times]
+
+
+def paired_error(values, ref_values, ref):
+    """|mean of x_k - r_k| / |ref| and its standard error (crater_ensemble_metrics)."""
+    difference, se = mean_and_error([x - r for x, r in zip(values, ref_values)])
+    return abs(difference) / abs(ref), se / abs(ref)
+
+
+def crater_ensemble_metrics(members, references, times=()):
     """Ensemble means of the crater metrics (metric, metric_se) and each one's error against the
     reference ensemble's mean (metric_error, metric_error_se); error = the largest error,
     error_bound = the largest error + 2 standard errors.
@@ -215,7 +228,11 @@ def crater_ensemble_metrics(members, references):
     the mean of the differences x_k - r_k over the `paired` members both ran, relative to the
     reference mean, with the standard error of those differences, sd(d) / sqrt(n). The scatter
     that two runs of one impact share cancels in d (common random numbers); where they share
-    none, as after the impact's chaos has grown, that error is the two-sample one."""
+    none, as after the impact's chaos has grown, that error is the two-sample one.
+
+    For each of `times` (s, --series-times) the broken bonds reached by then are compared the same
+    way (broken_bonds_t<time>, _error, _error_se): how the error grows during the run. They do
+    not enter error and error_bound, which are about the end of the run."""
     m = {"members": len(members), "paired": min(len(members), len(references))}
     values = [crater_values(r) for r in members]
     ref_values = [crater_values(r) for r in references]
@@ -225,13 +242,21 @@ def crater_ensemble_metrics(members, references):
         ref = mean_and_error([float(v[k]) for v in ref_values])[0]
         if math.isnan(ref) or ref == 0:
             continue  # a metric the reference lacks (no crater yet) is left out
-        difference, se = mean_and_error([float(v[k]) - float(r[k]) for v, r in zip(values, ref_values)])
-        m[k + "_error"] = abs(difference) / abs(ref)
-        m[k + "_error_se"] = se / abs(ref)
+        m[k + "_error"], m[k + "_error_se"] = paired_error(
+            [float(v[k]) for v in values], [float(r[k]) for r in ref_values], ref)
         errors.append(m[k + "_error"])
         bounds.append(m[k + "_error"] + 2 * m[k + "_error_se"])
     m["error"] = max(errors) if errors else math.nan
     m["error_bound"] = max(bounds) if bounds else math.nan
+    if times:
+        counts = list(zip(*[broken_bonds_by(r, times) for r in members]))
+        ref_counts = list(zip(*[broken_bonds_by(r, times) for r in references]))
+        for time, x, r in zip(times, counts, ref_counts):
+            k = f"broken_bonds_t{time:g}"
+            m[k] = mean_and_error(x)[0]
+            ref = mean_and_error(r)[0]
+            if ref:
+                m[k + "_error"], m[k + "_error_se"] = paired_error(x, r, ref)
     return m
 
 
@@ -449,7 +474,7 @@ def sweep_scene(name, args, rows, spread, trends):
                         "wall_seconds": sum(x.summary[args.cost_key] for x in runs) / len(runs),
                         "rebuilds": s["counts"]["neighbour_rebuilds"]})
             if ensemble:
-                row.update(crater_ensemble_metrics(runs, references))
+                row.update(crater_ensemble_metrics(runs, references, args.series_times))
             else:
                 row.update(FAMILY[family](case, r, reference))
         else:
@@ -672,6 +697,9 @@ def main():
     p.add_argument("--reference-fraction", type=float, metavar="F",
                    help="crater: the reference run's dt / recommended dt (default a quarter of the "
                         "smallest --fractions value), to add settings between it and the others")
+    p.add_argument("--series-times", type=floats, default=[], metavar="T,...",
+                   help="crater ensembles: also compare the broken bonds reached by each of these "
+                        "times (s, from series.csv), paired, to see when the runs part")
     p.add_argument("--trend", action="store_true",
                    help="crater ensembles: a setting's error from least-squares lines of every metric "
                         "against dt through all runs (reference included) instead of from its own "
@@ -698,6 +726,8 @@ def main():
         p.error("--reference-fraction must be > 0")
     if args.jobs < 1:
         p.error("--jobs must be at least 1")
+    if any(not t > 0 for t in args.series_times):
+        p.error("--series-times must be > 0")
     if args.jobs > 1 and args.cost != "cpu":
         p.error("--jobs > 1 shares the cores between runs: time them with --cost cpu")
     if args.trend and ((args.skins and len(args.skins) > 1) or args.axis):

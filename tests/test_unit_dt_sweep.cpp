@@ -90,6 +90,41 @@ print("ok")
   expect_script_passes(script);
 }
 
+// --series-times: the broken bonds a run had reached by a time are those of series.csv's last row
+// at or before it. Two members reach 2, 3 and 4, 6 bonds by 1 ms (rows at 0, 0.4, 0.9, 1.6 ms)
+// against references at 2, 2 (rows at 0, 0.5, 1.0 ms: the row at exactly 1 ms counts): paired
+// differences 0, 2 -> error 1 / 2 = 0.5, se 1 / 2 = 0.5 (sd sqrt(2), n 2); by 0.1 ms nothing has
+// broken in the reference, so there is no relative error. The final metrics' error ignores them.
+TEST_F(DtSweep, BrokenBondsByATimeArePairedToo) {
+  const std::string script = R"(
+import math, tempfile
+from pathlib import Path
+import dt_sweep, odem_runs
+root = Path(tempfile.mkdtemp())
+def fake(k, rows):
+    out = root / f"run{k}"
+    (out / "crater").mkdir(parents=True)
+    (out / "crater" / "projectile_grains.csv").write_text("id,x,y,z,radius\n")
+    (out / "series.csv").write_text("step,t,broken_bonds\n" +
+                                    "".join(f"{i},{t},{b}\n" for i, (t, b) in enumerate(rows)))
+    summary = {"crater": {"diameter": 1e-3}, "counts": {"broken_bonds": rows[-1][1]}}
+    return odem_runs.Run(0, "", 0.0, out, summary)
+members = [fake(0, [(0, 0), (4e-4, 1), (9e-4, 2), (1.6e-3, 5)]),
+           fake(1, [(0, 0), (4e-4, 3), (9e-4, 4), (1.6e-3, 6)])]
+refs = [fake(2, [(0, 0), (5e-4, 1), (1e-3, 2)]), fake(3, [(0, 0), (5e-4, 1), (1e-3, 2)])]
+assert dt_sweep.broken_bonds_by(members[0], [1e-4, 4e-4, 1e-3, 1.0]) == [0, 1, 2, 5]
+assert dt_sweep.broken_bonds_by(refs[0], [1e-3]) == [2]
+m = dt_sweep.crater_ensemble_metrics(members, refs, times=[1e-4, 1e-3])
+close = lambda a, b: abs(a - b) < 1e-12 * max(1.0, abs(b))
+assert close(m["broken_bonds_t0.001"], 3.0), m
+assert close(m["broken_bonds_t0.001_error"], 0.5) and close(m["broken_bonds_t0.001_error_se"], 0.5), m
+assert m["broken_bonds_t0.0001"] == 0.0 and "broken_bonds_t0.0001_error" not in m, m
+assert close(m["broken_bonds_error"], 1.75) and close(m["error"], 1.75), m
+print("ok")
+)";
+  expect_script_passes(script);
+}
+
 // Six runs at dt 1, 2, 3 with values 1, 3 | 3, 5 | 5, 7: the line is 0 + 2 dt through the three
 // means (chi2 0 for 1 degree of freedom), residuals +-1, so s^2 = 6 / 4 and Sxx = 4:
 // se(b) = sqrt(1.5 / 4). With dt_ref = 1 the line there is 2, so the setting at dt 3 has error
@@ -229,6 +264,7 @@ TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
       {"--members 4-60", "expected FRACTION:MEMBERS"},
       {"--set bond.tensile_strength", "expected KEY=VALUE"},
       {"--jobs 0", "--jobs must be at least 1"},
+      {"--series-times 0.002,0", "--series-times must be > 0"},
       {"--reference-fraction 0", "--reference-fraction must be > 0"},
       {"--reference-members -1", "--members and --reference-members must be at least 1"},
       {"--jobs 2", "time them with --cost cpu"},
