@@ -238,12 +238,12 @@ def crater_ensemble_metrics(members, references, times=()):
     ref_values = [crater_values(r) for r in references]
     errors, bounds = [], []
     for k in CRATER_METRICS:
-        m[k], m[k + "_se"] = mean_and_error([float(v[k]) for v in values])
-        ref = mean_and_error([float(v[k]) for v in ref_values])[0]
+        xs, rs = [float(v[k]) for v in values], [float(r[k]) for r in ref_values]
+        m[k], m[k + "_se"] = mean_and_error(xs)
+        ref = mean_and_error(rs)[0]
         if math.isnan(ref) or ref == 0:
             continue  # a metric the reference lacks (no crater yet) is left out
-        m[k + "_error"], m[k + "_error_se"] = paired_error(
-            [float(v[k]) for v in values], [float(r[k]) for r in ref_values], ref)
+        m[k + "_error"], m[k + "_error_se"] = paired_error(xs, rs, ref)
         errors.append(m[k + "_error"])
         bounds.append(m[k + "_error"] + 2 * m[k + "_error_se"])
     m["error"] = max(errors) if errors else math.nan

@@ -33,6 +33,19 @@ int run(const std::string& command, std::string& output) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// fake_run(out, summary, series_rows): a finished run's directory as dt_sweep reads it (an empty
+// projectile_grains.csv, series.csv rows (t, broken_bonds) if given) and its odem_runs.Run.
+const std::string kFakeRun = R"(
+def fake_run(out, summary, series_rows=()):
+    import odem_runs
+    (out / "crater").mkdir(parents=True)
+    (out / "crater" / "projectile_grains.csv").write_text("id,x,y,z,radius\n")
+    if series_rows:
+        (out / "series.csv").write_text("step,t,broken_bonds\n" +
+                                        "".join(f"{i},{t},{b}\n" for i, (t, b) in enumerate(series_rows)))
+    return odem_runs.Run(0, "", 0.0, out, summary)
+)";
+
 class DtSweep : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -43,7 +56,7 @@ class DtSweep : public ::testing::Test {
   // its module path (dt_sweep, odem_runs).
   static void expect_script_passes(const std::string& script) {
     std::string out;
-    const std::string prelude = "import sys\nsys.path.insert(0, \"" + kPerf + "\")\n";
+    const std::string prelude = "import sys\nsys.path.insert(0, \"" + kPerf + "\")\n" + kFakeRun;
     ASSERT_EQ(run(kPython + " -c '" + prelude + script + "'", out), 0) << out;
     EXPECT_NE(out.find("ok"), std::string::npos) << out;
   }
@@ -60,15 +73,11 @@ TEST_F(DtSweep, EnsembleMeansAndStandardErrors) {
   const std::string script = R"(
 import math, sys, tempfile
 from pathlib import Path
-import dt_sweep, odem_runs
+import dt_sweep
 root = Path(tempfile.mkdtemp())
 def fake(k, d_c, delta, broken):
-    out = root / f"run{k}"
-    (out / "crater").mkdir(parents=True)
-    (out / "crater" / "projectile_grains.csv").write_text("id,x,y,z,radius\n")
-    summary = {"crater": {"diameter": d_c, "penetration_depth": delta},
-               "counts": {"broken_bonds": broken}}
-    return odem_runs.Run(0, "", 0.0, out, summary)
+    return fake_run(root / f"run{k}", {"crater": {"diameter": d_c, "penetration_depth": delta},
+                                       "counts": {"broken_bonds": broken}})
 members = [fake(0, 1e-3, 1e-3, 5), fake(1, 2e-3, 2e-3, 5), fake(2, 3e-3, 3e-3, 5)]
 refs = [fake(3, 2e-3, None, 4), fake(4, 4e-3, None, 6)]
 m = dt_sweep.crater_ensemble_metrics(members, refs)
@@ -99,16 +108,11 @@ TEST_F(DtSweep, BrokenBondsByATimeArePairedToo) {
   const std::string script = R"(
 import math, tempfile
 from pathlib import Path
-import dt_sweep, odem_runs
+import dt_sweep
 root = Path(tempfile.mkdtemp())
 def fake(k, rows):
-    out = root / f"run{k}"
-    (out / "crater").mkdir(parents=True)
-    (out / "crater" / "projectile_grains.csv").write_text("id,x,y,z,radius\n")
-    (out / "series.csv").write_text("step,t,broken_bonds\n" +
-                                    "".join(f"{i},{t},{b}\n" for i, (t, b) in enumerate(rows)))
-    summary = {"crater": {"diameter": 1e-3}, "counts": {"broken_bonds": rows[-1][1]}}
-    return odem_runs.Run(0, "", 0.0, out, summary)
+    return fake_run(root / f"run{k}", {"crater": {"diameter": 1e-3}, "counts": {"broken_bonds": rows[-1][1]}},
+                    rows)
 members = [fake(0, [(0, 0), (4e-4, 1), (9e-4, 2), (1.6e-3, 5)]),
            fake(1, [(0, 0), (4e-4, 3), (9e-4, 4), (1.6e-3, 6)])]
 refs = [fake(2, [(0, 0), (5e-4, 1), (1e-3, 2)]), fake(3, [(0, 0), (5e-4, 1), (1e-3, 2)])]
