@@ -394,6 +394,23 @@ def fraction_sizes(text):
         raise argparse.ArgumentTypeError(f"{text}: expected FRACTION:MEMBERS,...") from None
 
 
+# The keys the sweep itself sets, and the option that sets each (--set may not give them): swept,
+# or fixed for every crater run.
+SWEEP_KEYS = {"simulation.dt": "--fractions", "simulation.skin": "--skins",
+              "simulation.end_time": "--end-time", "simulation.stop_kinetic_energy": "crater runs: 0",
+              "analysis.figures": "crater runs: false", "output.snapshot_every": "crater runs: 0"}
+CRATER_KEYS = list(SWEEP_KEYS)[2:]
+
+
+def base_sets(args, family):
+    """The case keys every run of a scene gets, the dt probe's included: the --set keys and, for a
+    crater run, the fixed end time without the early stop, figures or snapshots."""
+    base = dict(args.set)
+    if family == "crater":
+        base.update(dict(zip(CRATER_KEYS, (repr(args.end_time), "0.0", "false", "0.0"))))
+    return base
+
+
 def sweep_scene(name, args, rows, spread, trends):
     family, case, fractions, skins = SCENES[name]
     if name == "crater":
@@ -402,10 +419,7 @@ def sweep_scene(name, args, rows, spread, trends):
         fractions, skins = SMOKE[name]
     fractions = args.fractions or fractions
     skins = args.skins if args.skins is not None else skins
-    base = dict(args.set)
-    if family == "crater":
-        base.update({"simulation.end_time": repr(args.end_time), "simulation.stop_kinetic_energy": "0.0",
-                     "analysis.figures": "false", "output.snapshot_every": "0.0"})
+    base = base_sets(args, family)
     sizes = {f: args.members.get(f, args.ensemble) for f in fractions}
     sizes["reference"] = args.reference_members or args.ensemble
     ensemble = family == "crater" and max(sizes.values()) > 1
@@ -738,6 +752,11 @@ def main():
     for s in scenes:
         if s not in SCENES:
             p.error(f"unknown scene '{s}' (test1, test2, crater)")
+    owned = {k: o for k, o in SWEEP_KEYS.items() if "crater" in scenes or k not in CRATER_KEYS}
+    owned.update({k: "--axis" for k, _ in args.axis})
+    for key, _ in args.set:
+        if key in owned:
+            p.error(f"--set {key}: the sweep sets this key itself ({owned[key]})")
     if args.smoke and args.end_time == p.get_default("end_time"):
         args.end_time = 4e-4
     args.out.mkdir(parents=True, exist_ok=True)

@@ -48,8 +48,9 @@ class Run:
 
 def run(odem, case, out, sets, strict=False, threads=None, reuse=False):
     """odem run CASE --out OUT [--strict] --set ... (OMP_NUM_THREADS=threads when given); never
-    raises on a failing run. A finished run records its command in OUT/command.json; with
-    `reuse`, a finished run of the same command in OUT is returned instead of running again."""
+    raises on a failing run, and exits when odem cannot be started. A finished run records its
+    command in OUT/command.json; with `reuse`, a finished run of the same command in OUT is
+    returned instead of running again."""
     command = [odem, "run", str(case), "--out", str(out)] + set_args(sets)
     if strict:
         command.append("--strict")
@@ -61,7 +62,10 @@ def run(odem, case, out, sets, strict=False, threads=None, reuse=False):
         summary = json.loads(summary_file.read_text())
         return Run(0, "", summary["wall_seconds"], Path(out), summary)
     start = time.monotonic()
-    p = subprocess.run(command, capture_output=True, text=True, env=env)
+    try:
+        p = subprocess.run(command, capture_output=True, text=True, env=env)
+    except (FileNotFoundError, PermissionError) as e:
+        raise SystemExit(f"{odem}: cannot run it ({e.strerror}); build odem or give its path") from None
     elapsed = time.monotonic() - start
     summary = json.loads(summary_file.read_text()) if p.returncode == 0 and summary_file.exists() else {}
     if summary:
@@ -72,19 +76,20 @@ def run(odem, case, out, sets, strict=False, threads=None, reuse=False):
 def dt_limit(odem, case, sets, scratch):
     """odem's recommended largest dt for the case (host/timestep_check.h) and what sets it: the
     --strict refusal of dt = 1 s prints it to 3 digits, then bisection between refused and
-    accepted one-step --strict runs pins it to 1e-6."""
+    accepted one-step --strict runs pins it to 1e-6. Exits with odem's message when odem
+    refuses the case for another reason (a bad --set key, say)."""
     def accepted(dt):
         probe = run(odem, case, scratch, {**sets, "simulation.dt": repr(dt),
                                           "simulation.steps": "1"}, strict=True, threads=1)
         if probe.exit_code not in (0, 2):
-            raise RuntimeError(f"{case}: the one-step probe failed (exit {probe.exit_code}):\n"
+            raise SystemExit(f"{case}: the one-step probe failed (exit {probe.exit_code}):\n"
                                + probe.stderr.strip())
         return probe.exit_code == 0, probe.stderr
 
     ok, stderr = accepted(1.0)
     m = re.search(r"recommended maximum (\S+) s \((.*)\) \(strict mode\)", stderr)
     if ok or not m:
-        raise RuntimeError(f"{case}: no time-step limit from odem:\n" + stderr.strip())
+        raise SystemExit(f"{case}: no time-step limit from odem:\n" + stderr.strip())
     lo, hi = float(m.group(1)) * (1 - 1e-2), float(m.group(1)) * (1 + 1e-2)
     while hi - lo > 1e-6 * hi:
         mid = 0.5 * (lo + hi)

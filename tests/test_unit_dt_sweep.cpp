@@ -2,8 +2,8 @@
 // out by hand from the definitions: mean, standard error s / sqrt(n), the mean of the paired
 // differences of the same impacts and its standard error sd(d) / sqrt(n)), the --trend lines
 // (ordinary least squares: b = Sxy / Sxx, se(b) = sqrt(s^2 / Sxx), s^2 = residual sum of squares /
-// (n - 2)), the members' sideways moves, and the refusal of bad options and of a case without a
-// projectile.
+// (n - 2)), the members' sideways moves, the case keys every run gets, the refusal of bad options
+// and of a case without a projectile, and a whole smoke sweep with this build's odem.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -257,6 +257,51 @@ print("ok")
   expect_script_passes(script);
 }
 
+// The case keys every run gets: the --set keys, and for a crater run also the fixed end time with
+// no early stop, figures or snapshots.
+TEST_F(DtSweep, BaseSetsAreTheSetKeysPlusTheCraterRunKeys) {
+  const std::string script = R"(
+from argparse import Namespace
+import dt_sweep
+args = Namespace(set=[("bond.tensile_strength", "1.4e7")], end_time=0.05)
+assert dt_sweep.base_sets(args, "chung-ooi") == {"bond.tensile_strength": "1.4e7"}
+assert dt_sweep.base_sets(args, "crater") == {
+    "bond.tensile_strength": "1.4e7", "simulation.end_time": "0.05", "simulation.stop_kinetic_energy": "0.0",
+    "analysis.figures": "false", "output.snapshot_every": "0.0"}, dt_sweep.base_sets(args, "crater")
+print("ok")
+)";
+  expect_script_passes(script);
+}
+
+// A whole --smoke sweep of Chung & Ooi Test 1 with this build's odem: it names a dt within 1 %, and
+// the --set key reaches every odem command it ran, the dt probe's included. A key odem does not know
+// and an odem that is not there end the sweep with odem's message or the path, not a traceback.
+TEST_F(DtSweep, SmokeSweepPassesSetKeysToEveryRun) {
+  const fs::path dir = fs::temp_directory_path() / ("odem_dt_sweep_smoke_" + std::to_string(getpid()));
+  const std::string sweep = kPython + " '" + kPerf + "/dt_sweep.py' --scenes test1 --smoke --out '" +
+                            dir.string() + "'";
+  std::string out;
+  ASSERT_EQ(run(sweep + " --odem '" + ODEM_BINARY + "' --set output.progress_every=1e-5", out), 0) << out;
+  EXPECT_NE(out.find("test1: cheapest within 1 %"), std::string::npos) << out;
+  int commands = 0;
+  for (const auto& run_dir : fs::directory_iterator(dir / "runs" / "test1")) {
+    std::ifstream f(run_dir.path() / "command.json");
+    std::stringstream command;
+    command << f.rdbuf();
+    EXPECT_NE(command.str().find("\"output.progress_every=1e-5\""), std::string::npos)
+        << run_dir.path() << ": " << command.str();
+    ++commands;
+  }
+  EXPECT_EQ(commands, 3) << "the probe and the two smoke dt";  // SMOKE["test1"]: dt 1x and 0.1x
+  EXPECT_EQ(run(sweep + " --odem '" + ODEM_BINARY + "' --set output.series_every=1e-5", out), 1) << out;
+  EXPECT_NE(out.find("output.series_every: unknown key"), std::string::npos) << out;
+  EXPECT_EQ(out.find("Traceback"), std::string::npos) << out;
+  EXPECT_EQ(run(sweep + " --odem /nonexistent/odem", out), 1) << out;
+  EXPECT_NE(out.find("/nonexistent/odem: cannot run it"), std::string::npos) << out;
+  EXPECT_EQ(out.find("Traceback"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
 TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
   const std::string sweep = kPython + " '" + kPerf + "/dt_sweep.py' --odem /nonexistent/odem";
   std::string out;
@@ -272,7 +317,10 @@ TEST_F(DtSweep, BadEnsembleOptionsAreRefused) {
       {"--reference-fraction 0", "--reference-fraction must be > 0"},
       {"--reference-members -1", "--members and --reference-members must be at least 1"},
       {"--jobs 2", "time them with --cost cpu"},
-      {"--trend --skins 0,5e-5", "--trend fits the metrics against dt alone"}};
+      {"--trend --skins 0,5e-5", "--trend fits the metrics against dt alone"},
+      {"--set simulation.dt=1e-7", "--set simulation.dt: the sweep sets this key itself (--fractions)"},
+      {"--set simulation.end_time=1", "--set simulation.end_time: the sweep sets this key itself (--end-time)"},
+      {"--axis simulation.steps=1,2 --set simulation.steps=3", "the sweep sets this key itself (--axis)"}};
   for (const auto& [options, message] : refused) {
     EXPECT_EQ(run(sweep + " " + options + " --out " + fs::temp_directory_path().string(), out), 2)
         << options << "\n" << out;
