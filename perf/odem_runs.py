@@ -50,8 +50,9 @@ def run(odem, case, out, sets, strict=False, threads=None, reuse=False):
     """odem run CASE --out OUT [--strict] --set ... (OMP_NUM_THREADS=threads when given); never
     raises on a failing run, and exits when odem cannot be started. A finished run records its
     command in OUT/command.json; with `reuse`, a finished run of the same command in OUT is
-    returned instead of running again."""
-    command = [odem, "run", str(case), "--out", str(out)] + set_args(sets)
+    returned instead of running again. OUT is resolved first: a run reached through a linked
+    folder is the same run (its command the same), not one to run again over it."""
+    command = [odem, "run", str(case), "--out", str(Path(out).resolve())] + set_args(sets)
     if strict:
         command.append("--strict")
     env = dict(os.environ, **({"OMP_NUM_THREADS": str(threads)} if threads else {}))

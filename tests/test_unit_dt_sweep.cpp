@@ -203,9 +203,9 @@ print("ok")
   expect_script_passes(script);
 }
 
-// --reuse: a finished run (summary.json) is reused only when its recorded command is the same;
-// another --set value, or no summary (a failed run), runs odem again. The odem here is a script
-// that counts its calls and writes a summary.
+// --reuse: a finished run (summary.json) is reused only when its recorded command is the same (the
+// same run reached through a linked folder too); another --set value, or no summary (a failed
+// run), runs odem again. The odem here is a script that counts its calls and writes a summary.
 TEST_F(DtSweep, ReuseSkipsOnlyFinishedRunsOfTheSameCommand) {
   const std::string script = R"(
 import json, os, stat, sys, tempfile
@@ -224,6 +224,10 @@ r = odem_runs.run(str(fake), "case.toml", out, {"simulation.dt": "1e-7"}, thread
 assert r.exit_code == 0 and r.summary == {"wall_seconds": 2.5} and count() == 1, (r, count())
 r = odem_runs.run(str(fake), "case.toml", out, {"simulation.dt": "1e-7"}, threads=1, reuse=True)
 assert r.exit_code == 0 and r.summary["wall_seconds"] == 2.5 and count() == 1, (r, count())
+linked = root / "linked"
+linked.symlink_to(root)
+r = odem_runs.run(str(fake), "case.toml", linked / "run", {"simulation.dt": "1e-7"}, threads=1, reuse=True)
+assert r.exit_code == 0 and count() == 1, (r, count())
 r = odem_runs.run(str(fake), "case.toml", out, {"simulation.dt": "1e-7"}, threads=1)
 assert count() == 2, count()
 r = odem_runs.run(str(fake), "case.toml", out, {"simulation.dt": "2e-7"}, threads=1, reuse=True)
