@@ -394,21 +394,20 @@ def fraction_sizes(text):
         raise argparse.ArgumentTypeError(f"{text}: expected FRACTION:MEMBERS,...") from None
 
 
-# The keys the sweep itself sets, and the option that sets each (--set may not give them): swept,
-# or fixed for every crater run.
-SWEEP_KEYS = {"simulation.dt": "--fractions", "simulation.skin": "--skins",
-              "simulation.end_time": "--end-time", "simulation.stop_kinetic_energy": "crater runs: 0",
-              "analysis.figures": "crater runs: false", "output.snapshot_every": "crater runs: 0"}
-CRATER_KEYS = list(SWEEP_KEYS)[2:]
+# The swept keys and the option that sets each (--set may not give them).
+SWEPT_KEYS = {"simulation.dt": "--fractions", "simulation.skin": "--skins"}
+
+
+def crater_run_sets(end_time):
+    """The keys fixed for every crater run: the end time, no early stop, no figures or snapshots."""
+    return {"simulation.end_time": repr(end_time), "simulation.stop_kinetic_energy": "0.0",
+            "analysis.figures": "false", "output.snapshot_every": "0.0"}
 
 
 def base_sets(args, family):
     """The case keys every run of a scene gets, the dt probe's included: the --set keys and, for a
-    crater run, the fixed end time without the early stop, figures or snapshots."""
-    base = dict(args.set)
-    if family == "crater":
-        base.update(dict(zip(CRATER_KEYS, (repr(args.end_time), "0.0", "false", "0.0"))))
-    return base
+    crater run, crater_run_sets."""
+    return {**dict(args.set), **(crater_run_sets(args.end_time) if family == "crater" else {})}
 
 
 def sweep_scene(name, args, rows, spread, trends):
@@ -752,8 +751,10 @@ def main():
     for s in scenes:
         if s not in SCENES:
             p.error(f"unknown scene '{s}' (test1, test2, crater)")
-    owned = {k: o for k, o in SWEEP_KEYS.items() if "crater" in scenes or k not in CRATER_KEYS}
-    owned.update({k: "--axis" for k, _ in args.axis})
+    owned = {**SWEPT_KEYS, **{k: "--axis" for k, _ in args.axis}}
+    if "crater" in scenes:
+        owned.update({k: "fixed for every crater run" for k in crater_run_sets(args.end_time)})
+        owned["simulation.end_time"] = "--end-time"
     for key, _ in args.set:
         if key in owned:
             p.error(f"--set {key}: the sweep sets this key itself ({owned[key]})")
