@@ -63,10 +63,46 @@ else()
   message(FATAL_ERROR "ODEM_OFFLOAD must be none, host-device or nvptx (got '${ODEM_OFFLOAD}')")
 endif()
 
+# The offload runtime's plugin for this build (host/offload_runtime.h): its name's prefix and the
+# folder of the compiler's runtime, where odem looks for it after the dynamic loader's own search
+# (clang-16's libomptarget would not look there: its plugin search ignores the executable's
+# RUNPATH and RPATH). A clang executable exports its dlopen, through which the runtime's
+# requests pass (host/offload_runtime.cpp); GCC's libgomp finds its plugin by itself.
+if(NOT ODEM_OFFLOAD STREQUAL "none")
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    if(ODEM_OFFLOAD STREQUAL "nvptx")
+      set(ODEM_OFFLOAD_PLUGIN_PREFIX libomptarget.rtl.cuda)
+    else()
+      set(ODEM_OFFLOAD_PLUGIN_PREFIX libomptarget.rtl.x86_64)
+    endif()
+    # clang's runtime libraries are in <prefix>/lib, its resource folder is <prefix>/lib/clang/N.
+    set(runtime_file libomptarget.so)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-resource-dir
+                    OUTPUT_VARIABLE resource_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
+    set(runtime_path "${resource_dir}/../../${runtime_file}")
+  else()
+    set(ODEM_OFFLOAD_PLUGIN_PREFIX libgomp-plugin-nvptx)
+    set(runtime_file libgomp-plugin-nvptx.so.1)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${runtime_file}
+                    OUTPUT_VARIABLE runtime_path OUTPUT_STRIP_TRAILING_WHITESPACE)
+  endif()
+  if(NOT IS_ABSOLUTE "${runtime_path}" OR NOT EXISTS "${runtime_path}")
+    message(FATAL_ERROR "ODEM_OFFLOAD=${ODEM_OFFLOAD}: ${CMAKE_CXX_COMPILER} does not know where "
+            "${runtime_file} is (install libomp-16-dev for clang-16, gcc-12-offload-nvptx for g++-12)")
+  endif()
+  get_filename_component(ODEM_OFFLOAD_RUNTIME_DIR "${runtime_path}" DIRECTORY)
+  get_filename_component(ODEM_OFFLOAD_RUNTIME_DIR "${ODEM_OFFLOAD_RUNTIME_DIR}" REALPATH)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    set(ODEM_OFFLOAD_LINK_FLAGS -Wl,--export-dynamic-symbol=dlopen)
+  endif()
+  message(STATUS "odem: offload plugin ${ODEM_OFFLOAD_PLUGIN_PREFIX}* from ${ODEM_OFFLOAD_RUNTIME_DIR}")
+endif()
+
 add_library(odem_options INTERFACE)
 target_compile_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_OFFLOAD_FLAGS}
                        $<$<CONFIG:Release>:-O3> -Wall -Wextra)
-target_link_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_OFFLOAD_FLAGS})
+target_link_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_OFFLOAD_FLAGS}
+                    ${ODEM_OFFLOAD_LINK_FLAGS})
 target_link_libraries(odem_options INTERFACE OpenMP::OpenMP_CXX)
 target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_NAME="${ODEM_OFFLOAD}"
                            ODEM_VERSION="${PROJECT_VERSION}")
@@ -104,6 +140,10 @@ target_link_libraries(odem_core PUBLIC odem_options Eigen3::Eigen tomlplusplus::
                       nlohmann_json::nlohmann_json ${HDF5_LIBRARIES})
 target_compile_definitions(odem_core PUBLIC ${HDF5_DEFINITIONS}
                            ODEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+if(NOT ODEM_OFFLOAD STREQUAL "none")
+  set_source_files_properties(host/offload_runtime.cpp PROPERTIES COMPILE_DEFINITIONS
+    "ODEM_OFFLOAD_PLUGIN_PREFIX=\"${ODEM_OFFLOAD_PLUGIN_PREFIX}\";ODEM_OFFLOAD_RUNTIME_DIR=\"${ODEM_OFFLOAD_RUNTIME_DIR}\"")
+endif()
 
 add_executable(odem host/main.cpp)
 target_link_libraries(odem PRIVATE odem_core)

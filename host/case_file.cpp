@@ -363,6 +363,7 @@ void read_simulation(const Table& root, SimulationConfig& config) {
   const Table sim =
       root.table("simulation", {"dt", "end_time", "steps", "gravity", "skin", "contact_pool", "strict",
                                 "stop_kinetic_energy", "stop_after", "max_overlap",
+                                "max_start_overlap",
                                 "guard_every", "max_energy_growth", "outside_domain"});
   config.dt = sim.get("dt").number(kPositive);
   const auto end_time = sim.find("end_time");
@@ -382,6 +383,8 @@ void read_simulation(const Table& root, SimulationConfig& config) {
   config.stop_kinetic_energy = sim.number_or("stop_kinetic_energy", 0.0, kNonNegative);
   config.stop_after = sim.number_or("stop_after", 0.0, kNonNegative);
   config.max_overlap = sim.number_or("max_overlap", config.max_overlap, kPositive);
+  config.max_start_overlap =
+      sim.number_or("max_start_overlap", config.max_start_overlap, kPositive);
   if (const auto every = sim.find("guard_every")) config.guard_every = every->integer(1);
   config.max_energy_growth =
       sim.number_or("max_energy_growth", config.max_energy_growth, kNonNegative);
@@ -569,10 +572,6 @@ std::vector<Vec3> per_particle_vectors(const Value& v, std::size_t n) {
   return per_particle<Vec3>(v, n, bare, [](const Value& x) { return x.vec3(); });
 }
 
-// Overlap with a wall allowed at start, as a fraction of the radius: a settled bed rests on its
-// walls with overlaps of ~1e-3 r; more than this means the particle was placed inside the wall.
-constexpr double kStartWallOverlap = 0.05;
-
 // A particle must start inside the domain and clear of every wall; `at` is where it was given.
 void check_start_position(const SimulationConfig& config, std::size_t gid, Vec3 x, double r,
                           const Value& at) {
@@ -583,11 +582,12 @@ void check_start_position(const SimulationConfig& config, std::size_t gid, Vec3 
   for (const WallSpec& w : config.walls) {
     double distance = 0.0;
     Vec3 normal{};
-    if (wall_distance(w.wall, x, distance, normal) && distance < r * (1.0 - kStartWallOverlap))
+    if (wall_distance(w.wall, x, distance, normal) &&
+        distance < r * (1.0 - config.max_start_overlap))
       at.fail(particle + " with radius " + format_number(r) + " overlaps " + w.name +
-              " by more than " + format_number(100 * kStartWallOverlap) +
-              " % of its radius: its centre is " + format_number(distance) +
-              " m from the wall surface");
+              " by more than " + format_number(100 * config.max_start_overlap) +
+              " % of its radius (simulation.max_start_overlap): its centre is " +
+              format_number(distance) + " m from the wall surface");
   }
 }
 
@@ -894,7 +894,8 @@ void check_pairs_present(const Table& root, const SimulationConfig& config) {
 void read_output(const Table& root, const fs::path& base_dir, SimulationConfig& config) {
   const auto out = root.optional_table(
       "output",
-      {"dir", "snapshot_every", "track", "track_every", "progress_every", "checkpoint_every"});
+      {"dir", "snapshot_every", "track", "track_every", "progress_every", "checkpoint_every",
+       "checkpoint_wall_interval"});
   OutputSpec& o = config.output;
   if (!out) {
     o.dir = resolve_path(base_dir, o.dir);
@@ -907,6 +908,8 @@ void read_output(const Table& root, const fs::path& base_dir, SimulationConfig& 
   if (const auto every = out->find("track_every")) o.track_every = every->integer(1);
   o.progress_every = out->number_or("progress_every", o.progress_every, kPositive);
   o.checkpoint_every = out->number_or("checkpoint_every", o.checkpoint_every, kNonNegative);
+  o.checkpoint_wall_interval =
+      out->number_or("checkpoint_wall_interval", o.checkpoint_wall_interval, kNonNegative);
   if (const auto track = out->find("track")) {
     const int64_t n = static_cast<int64_t>(config.particles.size());
     for (const Value& id : track->elements()) {

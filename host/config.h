@@ -116,6 +116,9 @@ struct OutputSpec {
   long track_every = 100;       // steps
   double progress_every = 1.0;  // s of wall time between progress lines on a TTY
   double checkpoint_every = 0.0;  // s of simulated time between checkpoints; 0 = only on a signal
+  // s of wall-clock time between checkpoints, so that a hard kill (kill -9, the OOM killer, a
+  // batch time limit) loses at most this much work; 0 = off.
+  double checkpoint_wall_interval = 1800.0;
 };
 
 struct SimulationConfig {
@@ -141,6 +144,10 @@ struct SimulationConfig {
   // (unstable time step or impact too fast for the stiffness), checked every guard_every steps.
   double max_overlap = 0.5;
   long guard_every = 100;
+  // Input check: a particle overlapping another particle or a wall by more than this fraction
+  // of the smaller radius at the start is an input error (exit 2): it was placed inside it. A
+  // settled bed rests with overlaps of ~1e-3 r (host/start_state.h).
+  double max_start_overlap = 0.05;
   // Guard: stop when the total energy (kinetic, gravitational, elastic) exceeds the lowest value
   // seen at a check by more than this fraction of it: a scene without energy input (fixed walls,
   // gravity, dissipative contacts, bonds) cannot gain energy, an unstable time step does. Not

@@ -1,4 +1,5 @@
-// Execution device selection and raw device memory (see kernels/device_array.h).
+// Execution device selection and raw device memory (see kernels/device_array.h and
+// host/device_info.h).
 #include <dlfcn.h>
 #include <omp.h>
 
@@ -6,37 +7,109 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <sstream>
+#include <string>
 
 #include "../kernels/device_array.h"
 #include "device_info.h"
+#include "errors.h"
+#include "offload_runtime.h"
 
 namespace odem {
 
 namespace {
-#if defined(ODEM_OFFLOAD_DEVICE)
-int g_device = -1;  // chosen on first use: device 0 if present, else the host
-#endif
-}  // namespace
 
-int execution_device() {
+int g_device = -1;            // the execution device; -1 until chosen
+std::string g_chosen_by;      // who chose it (ExecutionPlace::chosen_by)
+
+// The device a choice names ("host" or an OpenMP device number), for `source`.
+int parse_device_choice(const std::string& choice, const std::string& source) {
+  if (choice == "host") return omp_get_initial_device();
+  char* end = nullptr;
+  const long d = std::strtol(choice.c_str(), &end, 10);
+  if (choice.empty() || *end != '\0' || d < 0)
+    throw InputError(source + " '" + choice + "': expected 'host' or a device number");
 #if defined(ODEM_OFFLOAD_DEVICE)
-  if (g_device < 0) select_execution_device(omp_get_num_devices() > 0 ? 0 : omp_get_initial_device());
-  return g_device;
+  const int seen = omp_get_num_devices();
+  if (d >= seen)
+    throw InputError(source + " " + choice + ": this machine shows " + std::to_string(seen) +
+                     " offload device(s); use 'host' for the CPU path" +
+                     (seen == 0 ? "\n" + no_device_diagnosis() : std::string()));
+  return static_cast<int>(d);
 #else
-  return omp_get_initial_device();
+  throw InputError(source + " " + choice + ": this is the CPU build (ODEM_OFFLOAD=none); only "
+                   "'host' is possible");
 #endif
 }
 
-void select_execution_device(int device) {
+// The default: ODEM_DEVICE when set; in an offload build device 0, and no device is an error
+// (never a silent run on the CPU); the CPU build runs on the host.
+void choose_default_device() {
+  const char* env = std::getenv("ODEM_DEVICE");
+  if (env && *env) {
+    choose_execution_device(env, "ODEM_DEVICE");
+    return;
+  }
 #if defined(ODEM_OFFLOAD_DEVICE)
-  g_device = device;
-  omp_set_default_device(device);
+  if (omp_get_num_devices() == 0) throw DeviceUnavailable("no offload device: " + no_device_diagnosis());
+  select_execution_device(0);
+  g_chosen_by = "default";
 #else
-  (void)device;
+  select_execution_device(omp_get_initial_device());
+  g_chosen_by = "CPU build";
+#endif
+}
+
+}  // namespace
+
+void choose_execution_device(const std::string& choice, const std::string& source) {
+  select_execution_device(parse_device_choice(choice, source));
+  g_chosen_by = source;
+}
+
+int execution_device() {
+  if (g_device < 0) choose_default_device();
+  return g_device;
+}
+
+void select_execution_device(int device) {
+  g_device = device;
+  g_chosen_by = "code";
+#if defined(ODEM_OFFLOAD_DEVICE)
+  omp_set_default_device(device);
 #endif
 }
 
 bool execution_device_is_host() { return execution_device() == omp_get_initial_device(); }
+
+ExecutionPlace execution_place() {
+  ExecutionPlace p;
+  p.device = execution_device();
+  p.on_host = p.device == omp_get_initial_device();
+  p.devices_seen = omp_get_num_devices();
+  p.chosen_by = g_chosen_by;
+  p.name = p.on_host ? "host CPU, " + std::to_string(omp_get_max_threads()) + " OpenMP threads"
+                     : offload_device_name(p.device);
+#if defined(ODEM_OFFLOAD_DEVICE)
+  for (const PluginLookup& l : offload_plugin_lookups())
+    if (!l.found_at.empty()) p.plugin = l.found_at;
+#endif
+  return p;
+}
+
+std::string describe(const ExecutionPlace& p) {
+  std::ostringstream s;
+  if (p.on_host) {
+    s << "host (" << p.name << ")";
+#if defined(ODEM_OFFLOAD_DEVICE)
+    s << ", chosen by " << p.chosen_by << ": this offload build runs its kernels on the CPU";
+#endif
+  } else {
+    s << "device " << p.device << " of " << p.devices_seen;
+    if (!p.name.empty()) s << " (" << p.name << ")";
+  }
+  return s.str();
+}
 
 void* device_allocate(std::size_t bytes) {
 #if defined(ODEM_OFFLOAD_DEVICE)

@@ -29,6 +29,7 @@
 #include "materials.h"
 #include "simulation.h"
 #include "snapshot.h"
+#include "start_state.h"
 
 namespace odem {
 
@@ -149,10 +150,15 @@ struct Engine {
   double energy_reference = std::numeric_limits<double>::quiet_NaN();
   double energy_at_start = std::numeric_limits<double>::quiet_NaN();
   std::vector<RemovedParticle> removed;
+  // The run's earlier processes (simulation.h), for the run driver; false after loading a
+  // checkpoint that predates it.
+  RunHistory history;
+  bool history_known = true;
 
   explicit Engine(const SimulationConfig& c) : cfg(c) {
     const int n = static_cast<int>(cfg.particles.size());
     if (n == 0) throw InputError("the case has no particles");
+    check_start_state(cfg);
     n_materials = static_cast<int>(cfg.materials.size());
     const double r_max = engine_detail::largest_radius(cfg.particles);
     skin = cfg.skin > 0.0 ? cfg.skin : 0.2 * r_max;
@@ -550,6 +556,7 @@ struct Engine {
     data.blobs["guards.removed"] = engine_detail::blob_of(removed);
     data.blobs["counters.pool_growths"] =
         engine_detail::blob_of(std::vector<int64_t>{counters.pool_growths});
+    if (history_known) data.blobs["run.history"] = engine_detail::blob_of(std::vector<RunHistory>{history});
     write_checkpoint_file(path, data);
   }
 
@@ -559,7 +566,7 @@ struct Engine {
     // of the neighbour list, and replaced the dense wall history (every wall and particle) by the
     // wall list.
     std::vector<std::string> names, optional = {"guards.energy", "guards.removed", "walls.touching",
-                                                 "counters.pool_growths"};
+                                                 "counters.pool_growths", "run.history"};
     for (int k = 0; k < 6; ++k) optional.push_back(engine_detail::kDenseWallHistory + std::to_string(k));
     for_each_state_array([&](const std::string& name, auto&) {
       const bool later = name.rfind("walls.list.", 0) == 0 || name == "neighbors.far_start" ||
@@ -611,6 +618,14 @@ struct Engine {
       if (c.size() != 1)
         throw InputError("checkpoint " + path + ": array 'counters.pool_growths' has a broken length");
       counters.pool_growths = c[0];
+    }
+    history_known = data.blobs.count("run.history") > 0;
+    if (history_known) {
+      const std::vector<RunHistory> h =
+          engine_detail::values_of<RunHistory>(data.blobs.at("run.history"), "run.history", path);
+      if (h.size() != 1)
+        throw InputError("checkpoint " + path + ": array 'run.history' has a broken length");
+      history = h[0];
     }
     step = data.integers.at("step");
     counters.rebuilds = data.integers.at("rebuilds");

@@ -20,4 +20,11 @@ struct OutputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// An offload build found no device to run its kernels on (and was not told to use the host:
+// --device host, ODEM_DEVICE=host). The message says which plugin the runtime looked for, where,
+// and the fix. Exit code 5.
+struct DeviceUnavailable : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace odem

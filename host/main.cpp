@@ -4,6 +4,7 @@
 //   odem analyse CASE.toml [--out DIR] [--set key.path=value]... [--quiet]
 //   odem info
 // Exit codes: 0 ok, 1 internal error, 2 bad input, 3 a run guard stopped the run, 4 output failed,
+// 5 an offload build found no device (--device host or ODEM_DEVICE=host runs on the CPU on purpose),
 // 130 interrupted (SIGINT/SIGTERM; a checkpoint was written, continue with --resume).
 #include <omp.h>
 
@@ -13,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "../kernels/device_array.h"
 #include "case_file.h"
+#include "device_info.h"
 #include "errors.h"
 #include "run_driver.h"
 
@@ -27,37 +28,27 @@ const char* kUsage =
     "       odem info\n"
     "       odem --help | --version\n";
 
-void select_device(const std::string& choice) {
-  if (choice == "host") {
-    odem::select_execution_device(omp_get_initial_device());
+// An offload build must not fall back to the CPU silently: throws DeviceUnavailable when it has
+// no device (and was not told to use the host) or when a region does not run on the device it
+// was asked for; says so when it was told to use the host.
+void verify_execution_device(bool quiet) {
+  const odem::ExecutionPlace place = odem::execution_place();
+#if defined(ODEM_OFFLOAD_DEVICE)
+  if (place.on_host) {
+    if (!quiet)
+      std::fprintf(stderr, "odem: kernels run on the host CPU, not on an offload device (%s)\n",
+                   place.chosen_by == "ODEM_DEVICE" ? "ODEM_DEVICE=host" : "--device host");
     return;
   }
-  char* end = nullptr;
-  const long d = std::strtol(choice.c_str(), &end, 10);
-  if (choice.empty() || *end != '\0' || d < 0)
-    throw odem::InputError("--device '" + choice + "': expected 'host' or a device number");
-#if defined(ODEM_OFFLOAD_DEVICE)
-  if (d >= omp_get_num_devices())
-    throw odem::InputError("--device " + choice + ": this machine has " +
-                           std::to_string(omp_get_num_devices()) +
-                           " offload device(s); use --device host for the CPU path");
-  odem::select_execution_device(static_cast<int>(d));
-#else
-  throw odem::InputError("--device " + choice + ": this is the CPU build (ODEM_OFFLOAD=none)");
-#endif
-}
-
-// An offload build must not fall back to the CPU silently: check that a region really runs on
-// the device it was asked for.
-void verify_execution_device() {
-#if defined(ODEM_OFFLOAD_DEVICE)
-  if (odem::execution_device_is_host()) return;
   int on_host = 1;
-#pragma omp target map(from : on_host) device(odem::execution_device())
+#pragma omp target map(from : on_host) device(place.device)
   on_host = omp_is_initial_device();
   if (on_host)
-    throw odem::RunError("offload device " + std::to_string(odem::execution_device()) +
-                         " is listed but target regions ran on the host");
+    throw odem::DeviceUnavailable("offload device " + std::to_string(place.device) +
+                                  " is listed but a target region ran on the host");
+#else
+  (void)place;
+  (void)quiet;
 #endif
 }
 
@@ -98,8 +89,8 @@ odem::SimulationConfig load_case(const CaseArguments& a) {
 
 int run_command(int argc, char** argv) {
   const CaseArguments a = parse_case_arguments(argc, argv, {"--strict", "--quiet", "--resume"}, true);
-  if (!a.device.empty()) select_device(a.device);
-  verify_execution_device();
+  if (!a.device.empty()) odem::choose_execution_device(a.device, "--device");
+  verify_execution_device(a.flags.count("--quiet") > 0);
   odem::SimulationConfig config = load_case(a);
   if (a.flags.count("--strict")) config.strict = true;
   odem::RunOptions options;
@@ -146,6 +137,9 @@ int main(int argc, char** argv) {
   } catch (const odem::Interrupted& e) {
     std::fprintf(stderr, "odem: %s\n", e.what());
     return 130;
+  } catch (const odem::DeviceUnavailable& e) {
+    std::fprintf(stderr, "odem: %s\n", e.what());
+    return 5;
   } catch (const odem::OutputError& e) {
     std::fprintf(stderr, "odem: output error: %s\n", e.what());
     return 4;

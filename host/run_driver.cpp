@@ -20,6 +20,7 @@
 #include "crater_analysis.h"
 #include "device_info.h"
 #include "errors.h"
+#include "offload_runtime.h"
 #include "run_output.h"
 #include "simulation.h"
 #include "timestep_check.h"
@@ -28,19 +29,14 @@ namespace odem {
 
 namespace {
 
-std::string device_description() {
-  std::ostringstream s;
-#if defined(ODEM_OFFLOAD_DEVICE)
-  if (execution_device_is_host())
-    s << "host (initial device; offload build running its CPU path)";
-  else
-    s << "device " << execution_device() << " of " << omp_get_num_devices();
-  const std::string name = offload_device_name(execution_device());
-  if (!execution_device_is_host() && !name.empty()) s << " (" << name << ")";
-#else
-  s << "host (" << omp_get_max_threads() << " OpenMP threads)";
-#endif
-  return s.str();
+// Where the kernels ran, for summary.json.
+nlohmann::json execution_json(const ExecutionPlace& p) {
+  return {{"where", p.on_host ? "host" : "device"},
+          {"device", p.on_host ? nlohmann::json(nullptr) : nlohmann::json(p.device)},
+          {"name", p.name},
+          {"devices_seen", p.devices_seen},
+          {"chosen_by", p.chosen_by},
+          {"plugin", p.plugin.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.plugin)}};
 }
 
 // Steps between events given a period in simulated seconds (0 = never).
@@ -53,17 +49,19 @@ long period_in_steps(double period, double dt) {
 
 class ProgressLine {
  public:
-  ProgressLine(bool enabled, double every_seconds, long total_steps, std::size_t particles)
-      : enabled_(enabled && isatty(STDERR_FILENO)), every_(every_seconds), total_(total_steps),
-        particles_(particles), start_(omp_get_wtime()), last_(start_) {}
+  ProgressLine(bool enabled, double every_seconds, long first_step, long total_steps,
+               std::size_t particles)
+      : enabled_(enabled && isatty(STDERR_FILENO)), every_(every_seconds), first_(first_step),
+        total_(total_steps), particles_(particles), start_(omp_get_wtime()), last_(start_) {}
   void update(long step, double time) {
     if (!enabled_) return;
     const double now = omp_get_wtime();
     if (now - last_ < every_ && step < total_) return;
     last_ = now;
     const double elapsed = now - start_;
-    const double rate = elapsed > 0 ? step * static_cast<double>(particles_) / elapsed : 0.0;
-    const double eta = step > 0 ? elapsed * (total_ - step) / step : 0.0;
+    const long made = step - first_;  // by this process (a resumed run started at first_)
+    const double rate = elapsed > 0 ? made * static_cast<double>(particles_) / elapsed : 0.0;
+    const double eta = made > 0 ? elapsed * (total_ - step) / made : 0.0;
     std::fprintf(stderr, "\rstep %ld/%ld  t = %.4e s  %.3e particle-steps/s  ETA %.0f s   ",
                  step, total_, time, rate, eta);
     if (step >= total_) std::fprintf(stderr, "\n");
@@ -72,7 +70,7 @@ class ProgressLine {
  private:
   bool enabled_;
   double every_;
-  long total_;
+  long first_, total_;
   std::size_t particles_;
   double start_, last_;
 };
@@ -207,6 +205,54 @@ nlohmann::json time_step_json(const SimulationConfig& config) {
           {"dt_over_recommended", limit(config.dt / l.dt_max_recommended)}};
 }
 
+// The stepping time of this process and of the run's earlier ones (RunHistory, kept by
+// checkpoints): what a checkpoint records, and the throughput summary.json reports.
+class SegmentClock {
+ public:
+  explicit SegmentClock(const Simulation& sim)
+      : first_step_(sim.step()), known_(sim.run_history() != nullptr) {
+    if (known_) before_ = *sim.run_history();
+  }
+  void add(double wall_seconds, double cpu_seconds) {
+    wall_ += wall_seconds;
+    cpu_ += cpu_seconds;
+  }
+  double wall_seconds() const { return wall_; }
+  double cpu_seconds() const { return cpu_; }
+  long first_step() const { return first_step_; }
+  // Records the earlier processes and this one in the next checkpoint of `sim` (nothing when a
+  // checkpoint without the record was resumed: its earlier time is unknown).
+  void record(Simulation& sim) const {
+    if (known_) sim.set_run_history({before_.wall_seconds + wall_, before_.cpu_seconds + cpu_,
+                                     before_.segments + 1});
+  }
+  // summary.json: this process's steps and rate, and those of all segments (null if unknown).
+  void summarise(nlohmann::json& summary, long step, double particles) const {
+    const long made = step - first_step_;
+    summary["resumed_from_step"] = first_step_ > 0 ? nlohmann::json(first_step_) : nlohmann::json(nullptr);
+    summary["steps_this_process"] = made;
+    summary["wall_seconds"] = wall_;
+    summary["cpu_seconds"] = cpu_;
+    summary["particle_steps_per_second"] = wall_ > 0 ? particles * made / wall_ : 0.0;
+    if (!known_) {
+      summary["all_segments"] = nullptr;
+      return;
+    }
+    const double wall = before_.wall_seconds + wall_;
+    summary["all_segments"] = {{"segments", before_.segments + 1},
+                               {"steps", step},
+                               {"wall_seconds", wall},
+                               {"cpu_seconds", before_.cpu_seconds + cpu_},
+                               {"particle_steps_per_second", wall > 0 ? particles * step / wall : 0.0}};
+  }
+
+ private:
+  long first_step_;
+  bool known_;
+  RunHistory before_;
+  double wall_ = 0.0, cpu_ = 0.0;
+};
+
 }  // namespace
 
 nlohmann::json analyse_run(const SimulationConfig& config, bool quiet) {
@@ -245,8 +291,20 @@ std::string build_info() {
   s << "compiler: gcc " << __GNUC__ << "." << __GNUC_MINOR__ << "\n";
 #endif
   s << "OpenMP: " << _OPENMP << ", host threads: " << omp_get_max_threads() << "\n";
+#if defined(ODEM_OFFLOAD_DEVICE)
+  s << "offload plugin: " << offload_plugin_description() << "\n";
+  for (const PluginLookup& l : offload_plugin_lookups())
+    if (!l.found_at.empty()) s << "offload plugin loaded: " << l.found_at << "\n";
+#endif
   s << "offload devices seen: " << omp_get_num_devices() << "\n";
-  s << "execution device: " << device_description() << "\n";
+  try {
+    const std::string where = describe(execution_place());
+    s << "execution device: " << where << "\n";
+  } catch (const DeviceUnavailable& e) {
+    s << "execution device: none: odem run stops with exit code 5 unless told --device host or "
+         "ODEM_DEVICE=host\n"
+      << e.what() << "\n";
+  }
   return s.str();
 }
 
@@ -275,6 +333,9 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
     sim.load_checkpoint(checkpoint);
     if (!options.quiet)
       std::fprintf(stderr, "odem: resuming from %s at step %ld\n", checkpoint.c_str(), sim.step());
+  } else if (options.resume && !options.quiet) {
+    std::fprintf(stderr, "odem: --resume: no checkpoint (%s): the run starts from step 0\n",
+                 checkpoint.c_str());
   }
   const long resume_step = resuming ? sim.step() : -1;
   // The bed before impact, for the crater analysis (the first snapshot when resuming).
@@ -288,6 +349,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   const long snapshot_period = period_in_steps(config.output.snapshot_every, config.dt);
   const long track_period = config.output.track_every;
   const long checkpoint_period = period_in_steps(config.output.checkpoint_every, config.dt);
+  const double checkpoint_wall = config.output.checkpoint_wall_interval;
   SnapshotSeries snapshots(dir);
   if (resuming) snapshots.adopt_existing(resume_step, config.dt);
   SeriesWriter series(dir, resume_step);
@@ -318,9 +380,14 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
     if (snapshot_period > 0 && step % snapshot_period == 0 && step < total) write_snapshot_now();
   };
 
-  ProgressLine progress(!options.quiet, config.output.progress_every, total,
+  ProgressLine progress(!options.quiet, config.output.progress_every, sim.step(), total,
                         config.particles.size());
-  double stepping_seconds = 0.0, stepping_cpu_seconds = 0.0;
+  SegmentClock clock(sim);
+  auto save_checkpoint = [&]() {
+    clock.record(sim);
+    sim.save_checkpoint(checkpoint);
+  };
+  double last_checkpoint = omp_get_wtime();
   bool warned_removal = !sim.removed().empty();  // a resumed run warned before
   if (!resuming) {
     write_events(0);
@@ -338,11 +405,11 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
     try {
       sim.advance(chunk);
     } catch (const GuardError& e) {
+      clock.record(sim);
       write_failure_report(sim, e, dir);
       throw;
     }
-    stepping_seconds += omp_get_wtime() - t0;
-    stepping_cpu_seconds += process_cpu_seconds() - cpu0;
+    clock.add(omp_get_wtime() - t0, process_cpu_seconds() - cpu0);
     if (!warned_removal && !sim.removed().empty()) {
       warned_removal = true;
       if (!options.quiet)
@@ -357,14 +424,20 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
     progress.update(sim.step(), sim.time());
     if (sim.step() % track_period == 0 && at_rest()) break;
     if (signals.caught()) {
-      sim.save_checkpoint(checkpoint);
+      save_checkpoint();
       series.flush();
       throw Interrupted("interrupted by signal " + std::to_string(signals.caught()) +
                         " at step " + std::to_string(sim.step()) + "; checkpoint written to " +
                         checkpoint + " (continue with --resume)");
     }
-    if (checkpoint_period > 0 && sim.step() % checkpoint_period == 0 && sim.step() < total)
-      sim.save_checkpoint(checkpoint);
+    // By simulated time (output.checkpoint_every) and by wall-clock time, so that a hard kill
+    // loses at most output.checkpoint_wall_interval of work.
+    const bool periodic = checkpoint_period > 0 && sim.step() % checkpoint_period == 0;
+    const bool by_wall = checkpoint_wall > 0 && omp_get_wtime() - last_checkpoint >= checkpoint_wall;
+    if ((periodic || by_wall) && sim.step() < total) {
+      save_checkpoint();
+      last_checkpoint = omp_get_wtime();
+    }
   }
   const std::string final_snapshot = write_snapshot_now();
   series.flush();
@@ -380,15 +453,13 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
       {"case_file", config.case_file},
       {"odem_version", ODEM_VERSION},
       {"offload", ODEM_OFFLOAD_NAME},
-      {"device", device_description()},
+      {"device", describe(execution_place())},
+      {"execution", execution_json(execution_place())},
       {"threads", omp_get_max_threads()},
       {"steps", sim.step()},
       {"dt", config.dt},
       {"simulated_time", sim.time()},
       {"setup_seconds", setup_seconds},
-      {"wall_seconds", stepping_seconds},
-      {"cpu_seconds", stepping_cpu_seconds},
-      {"particle_steps_per_second", stepping_seconds > 0 ? n * sim.step() / stepping_seconds : 0.0},
       {"phase_seconds",
        {{"neighbour_build", k.build_seconds},
         {"integration", k.integrate_seconds},
@@ -426,13 +497,14 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
                                        {"translational_energy", a.translational_energy},
                                        {"rotational_energy", a.rotational_energy},
                                        {"components", a.components}});
+  clock.summarise(summary, sim.step(), n);
   summary["time_step"] = time_step_json(config);
   summary["stopped_at_rest"] = sim.step() < total;
   summary["impact"] = impact_json(config);
   finish_outputs(config, before, dir + "/" + final_snapshot, summary, options.quiet);
   if (!options.quiet)
     std::fprintf(stderr, "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s\n",
-                 sim.step(), config.particles.size(), stepping_seconds,
+                 sim.step() - clock.first_step(), config.particles.size(), clock.wall_seconds(),
                  summary["particle_steps_per_second"].get<double>(), dir.c_str());
   return {dir + "/" + final_snapshot, summary};
 }

@@ -49,6 +49,13 @@ const RunCounters& Simulation::counters() const { return engine_->counters; }
 void Simulation::request_rebuild() { engine_->rebuild_requested = true; }
 void Simulation::save_checkpoint(const std::string& path) const { engine_->save_checkpoint(path); }
 void Simulation::load_checkpoint(const std::string& path) { engine_->load_checkpoint(path); }
+void Simulation::set_run_history(const RunHistory& h) {
+  engine_->history = h;
+  engine_->history_known = true;
+}
+const RunHistory* Simulation::run_history() const {
+  return engine_->history_known ? &engine_->history : nullptr;
+}
 
 EnergyReport Simulation::kinetic_energy() const {
   const KineticEnergy e = odem::kinetic_energy(engine_->particles.view());

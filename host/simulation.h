@@ -71,6 +71,14 @@ struct EnergyReport {
   double total_kinetic() const { return translational + rotational; }
 };
 
+// The stepping time of a run's earlier processes, kept by checkpoints, so that a resumed run
+// can report the cost of all its steps (summary.json "all_segments").
+struct RunHistory {
+  double wall_seconds = 0.0;  // stepping wall-clock time of the steps up to the checkpoint (s)
+  double cpu_seconds = 0.0;   // their CPU time, all threads (s)
+  int64_t segments = 0;       // the processes that made them
+};
+
 struct Engine;
 
 class Simulation {
@@ -115,6 +123,10 @@ class Simulation {
   // checkpoint must come from the same case (the constructor's config); throws InputError.
   void save_checkpoint(const std::string& path) const;
   void load_checkpoint(const std::string& path);
+  // What the next checkpoint records of the earlier processes, and what the loaded one held:
+  // null after loading a checkpoint written before checkpoints kept it.
+  void set_run_history(const RunHistory& history);
+  const RunHistory* run_history() const;
 
   // Force a neighbour rebuild (and re-sort) at the next step, e.g. to test history carry-over.
   void request_rebuild();

@@ -30,10 +30,12 @@ case "$preset" in
 esac
 bed=../shared/beds/bed_50000.txt
 [ -f "$bed" ] || { echo "gpu_bundle: $bed not found (the reference beds of ../shared)" >&2; exit 2; }
-# The tests that run on the device: contact laws against theory, rolling, energy, bonds, and the
-# neighbour list against brute force (none of them needs the source tree at run time).
-tests=(test_physics_chung_ooi test_physics_rolling test_physics_energy test_physics_bonds
-       test_unit_neighbors)
+# The tests that run on the device: where the kernel regions run (fails if one ran on the host),
+# contact laws against theory, rolling, energy, bonds, and the neighbour list against brute force
+# (none of them needs the source tree at run time but the two-sphere example, bundled as
+# cases/examples/two_spheres.toml beside the binaries' source path is not: see gpu_check.sh).
+tests=(test_unit_execution_device test_physics_chung_ooi test_physics_rolling test_physics_energy
+       test_physics_bonds test_unit_neighbors)
 
 cmake --preset "$preset" -DODEM_TESTS=ON >/dev/null
 cmake --build --preset "$preset" -j "$(nproc)" --target odem "${tests[@]}"

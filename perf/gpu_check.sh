@@ -2,11 +2,14 @@
 # The GPU check: on a fresh x86-64 Linux machine with an NVIDIA GPU and its driver (no compiler,
 # no network), runs a bundle made beforehand by perf/gpu_bundle.sh on a development machine:
 #   1. `odem info` (offload devices seen; fails when the bundle's device is missing),
-#   2. the device-side tests (contact laws vs theory, rolling, energy, bonds, neighbour list),
+#   2. the device-side tests under OMP_TARGET_OFFLOAD=MANDATORY (where the kernel regions run:
+#      fails if one ran on the host; contact laws vs theory, rolling, energy, bonds, neighbour
+#      list),
 #   3. the bed benchmark at 1e5 and 1e6 grains (perf/cases/gpu_bed.toml: copies of the settled
 #      50k reference bed, Hertz-Mindlin + EPSD2, dt = 1e-7 s, 2000 steps),
 #   4. the paper's bonded projectile dropped on steel (cases/projectile/drop.toml, 1710 grains),
-# and prints one table (particle-steps/s, time per phase, device memory per grain). About 2-4
+# and prints one table (particle-steps/s, time per phase, device memory per grain); a run whose
+# summary.json does not say it ran on the offload device fails the check. About 2-4
 # minutes on an H100; everything it writes goes to OUT_DIR (default $OUT/gpu_check when the
 # device tool's $OUT is set, else a temporary folder).
 #
@@ -39,9 +42,13 @@ if command -v xz >/dev/null; then
 else
   python3 -c "import sys, tarfile; tarfile.open(sys.argv[1]).extractall(sys.argv[2])" "$bundle/bundle.tar.xz" "$work"
 fi || { echo "gpu_check: cannot unpack $bundle/bundle.tar.xz" >&2; exit 2; }
+# The bundle's shared libraries (HDF5, libomp, ...). The offload plugin needs no path: odem looks
+# for it beside itself (bin/../lib, host/offload_runtime.h) as well.
 export LD_LIBRARY_PATH="$work/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 export OMP_TARGET_OFFLOAD=MANDATORY  # a missing device is an error, never a silent CPU run
+unset ODEM_DEVICE                    # the default device, never a choice of the host
 odem="$work/bin/odem"
+export ODEM_TEST_BINARY="$odem"      # the tests that run odem run the bundle's
 status=0
 start=$(date +%s)
 note() { printf '%s\n' "$*" | tee -a "$out/gpu_check.log"; }
@@ -49,7 +56,7 @@ note() { printf '%s\n' "$*" | tee -a "$out/gpu_check.log"; }
 note "== bundle: $(tr '\n' ' ' < "$bundle/BUNDLE.txt")"
 command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | tee -a "$out/gpu_check.log"
 "$odem" info | tee "$out/info.txt"
-if grep -q "^offload devices seen: 0" "$out/info.txt"; then
+if grep -q "^offload devices seen: 0" "$out/info.txt" || ! grep -q "^execution device: device " "$out/info.txt"; then
   note "gpu_check: the bundle's offload device is not there"; exit 1
 fi
 
@@ -77,9 +84,12 @@ done
 run drop cases/projectile/drop.toml --set bond.tensile_strength=5e7 --set bond.shear_strength=5e7
 
 note "== table"
-/usr/bin/env python3 - "$out" <<'PY' | tee -a "$out/gpu_check.log" || note "(python3 missing: see $out/*/summary.json)"
+table=0
+/usr/bin/env python3 - "$out" > "$out/table.txt" <<'PY' || table=$?
 import json, os, sys
 out = sys.argv[1]
+status = 0
+devices = set()
 print("%-8s %9s %6s %10s %9s %7s  %s" % ("scene", "particles", "steps", "p-steps/s", "B/grain",
                                           "broken%", "phase seconds"))
 for name in ("bed_1e5", "bed_1e6", "drop"):
@@ -87,10 +97,22 @@ for name in ("bed_1e5", "bed_1e6", "drop"):
     if not os.path.exists(f):
         print("%-8s (no summary)" % name); continue
     s = json.load(open(f))
+    devices.add(s.get("device"))
+    if s.get("execution", {}).get("where") != "device":
+        print("%-8s ran on %s, not on the offload device: FAILED" % (name, s.get("device")))
+        status = 1
     ph = " ".join("%s %.3g" % (k, v) for k, v in s.get("phase_seconds", {}).items())
     print("%-8s %9d %6d %10.3e %9.0f %7.1f  %s" % (name, s["counts"]["particles"], s["steps"],
           s["particle_steps_per_second"], s["device_bytes_per_particle"],
           s["broken_bonds_percent"], ph))
+print("device: %s" % ", ".join(sorted(str(d) for d in devices)))
+sys.exit(status)
 PY
+tee -a "$out/gpu_check.log" < "$out/table.txt"
+case $table in
+  0) ;;
+  1) status=1 ;;
+  *) note "(python3 failed or missing: see $out/*/summary.json)"; status=1 ;;
+esac
 note "gpu_check: $( [ $status -eq 0 ] && echo passed || echo FAILED ) in $(( $(date +%s) - start )) s; files in $out"
 exit $status

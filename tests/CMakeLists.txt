@@ -13,9 +13,15 @@ include(GoogleTest)
 set(ODEM_LONG_TESTS test_physics_crater)
 
 # The label `long` is set by a script CTest reads after the discovered test names (a list-valued
-# property does not pass through gtest_discover_tests).
-set(long_labels ${CMAKE_CURRENT_BINARY_DIR}/long_labels.cmake)
-file(WRITE ${long_labels} "")
+# property does not pass through gtest_discover_tests), and so is the environment of an offload
+# build's tests: OMP_TARGET_OFFLOAD=MANDATORY, so that a target region that cannot run on the
+# device stops the test instead of running on the host (test_unit_execution_device checks it).
+set(test_properties ${CMAKE_CURRENT_BINARY_DIR}/test_properties.cmake)
+file(WRITE ${test_properties} "")
+set(test_environment "OMP_NUM_THREADS=1")
+if(NOT ODEM_OFFLOAD STREQUAL "none")
+  set(test_environment "OMP_NUM_THREADS=1;OMP_TARGET_OFFLOAD=MANDATORY")
+endif()
 
 file(GLOB ODEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${ODEM_TEST_SOURCES})
@@ -30,12 +36,15 @@ foreach(src ${ODEM_TEST_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE odem_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ODEM_BINARY="$<TARGET_FILE:odem>")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT OMP_NUM_THREADS=1
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  file(APPEND ${test_properties} "foreach(t IN LISTS ${name}_TESTS)\n"
+       "  set_tests_properties(\"\${t}\" PROPERTIES ENVIRONMENT \"${test_environment}\")\n"
+       "endforeach()\n")
   if(name IN_LIST ODEM_LONG_TESTS)
-    file(APPEND ${long_labels} "foreach(t IN LISTS ${name}_TESTS)\n"
+    file(APPEND ${test_properties} "foreach(t IN LISTS ${name}_TESTS)\n"
          "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${label};long\" COST 10000)\n"
          "endforeach()\n")
   endif()
 endforeach()
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${long_labels})
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${test_properties})

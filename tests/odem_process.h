@@ -6,27 +6,44 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace odem::test {
 
-// Starts `odem ARGS...` with stdout and stderr sent to `log` (appended); returns its pid.
+// The odem binary the tests run: this build's (ODEM_BINARY), or $ODEM_TEST_BINARY where set
+// (perf/gpu_check.sh runs the tests from a bundle, away from the build folder).
+inline const char* odem_binary() {
+  const char* override_path = std::getenv("ODEM_TEST_BINARY");
+  return override_path && *override_path ? override_path : ODEM_BINARY;
+}
+
+// Environment changes for a child: NAME=VALUE pairs; an empty VALUE removes NAME.
+using Environment = std::vector<std::pair<std::string, std::string>>;
+
+// Starts `odem ARGS...` with stdout and stderr sent to `log` (appended) and the environment
+// changed by `env`; returns its pid.
 inline pid_t start_odem(const std::vector<std::string>& args,
-                        const std::string& log = "/dev/null") {
+                        const std::string& log = "/dev/null", const Environment& env = {}) {
   const pid_t pid = fork();
   if (pid == 0) {
+    for (const auto& [name, value] : env) {
+      if (value.empty()) unsetenv(name.c_str());
+      else setenv(name.c_str(), value.c_str(), 1);
+    }
     const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
       dup2(fd, STDERR_FILENO);
     }
-    std::vector<char*> argv{const_cast<char*>(ODEM_BINARY)};
+    std::vector<char*> argv{const_cast<char*>(odem_binary())};
     for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    execv(ODEM_BINARY, argv.data());
+    execv(odem_binary(), argv.data());
     _exit(127);
   }
   return pid;
@@ -45,9 +62,10 @@ struct OdemResult {
 };
 
 // Runs `odem ARGS...` to its end; `log` is a scratch file for its output.
-inline OdemResult run_odem(const std::vector<std::string>& args, const std::string& log) {
+inline OdemResult run_odem(const std::vector<std::string>& args, const std::string& log,
+                           const Environment& env = {}) {
   std::remove(log.c_str());
-  const int code = wait_exit_code(start_odem(args, log));
+  const int code = wait_exit_code(start_odem(args, log, env));
   std::ifstream in(log);
   std::ostringstream text;
   text << in.rdbuf();

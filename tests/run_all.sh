@@ -30,6 +30,10 @@ for preset in none host-device; do
 done
 echo "=== the two builds agree (tests/compare_builds.sh) ==="
 bash tests/compare_builds.sh build/none/odem build/host-device/odem || failed+=("compare builds")
+echo "=== the comparison refuses the CPU path on both sides (ODEM_DEVICE=host) ==="
+code=0
+ODEM_DEVICE=host bash tests/compare_builds.sh build/none/odem build/host-device/odem || code=$?
+[ "$code" -eq 2 ] || { echo "compare_builds.sh: exit $code, expected 2 (refused)"; failed+=("compare refusal"); }
 echo "=== build asan (AddressSanitizer + UndefinedBehaviorSanitizer, CPU) ==="
 cmake --preset asan >/dev/null
 cmake --build --preset asan -j "$jobs"

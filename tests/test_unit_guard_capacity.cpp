@@ -45,6 +45,7 @@ TEST(Capacity, NeighbourListGrowsFromNothingAsACloudCollapses) {
   EXPECT_EQ(contacts, static_cast<long>(brute_force_pair_contacts(s).size()));
 
   SimulationConfig fresh_config = c;
+  fresh_config.max_start_overlap = 0.5;  // a start in the middle of the collapse, overlaps ~7 %
   fresh_config.particles.position = s.position;
   fresh_config.particles.velocity = s.velocity;
   fresh_config.particles.angular_velocity = s.angular_velocity;

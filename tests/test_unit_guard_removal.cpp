@@ -3,8 +3,9 @@
 // puts it in an extra last bin and the live count shrinks), its bonds break, and everything else
 // goes on exactly as if it had never been there: contact histories (tangential and rolling
 // springs of pairs and walls), neighbour lists, bonds by global id, tracked output, checkpoints.
-// A non-finite state stops the run whatever the option.
+// A non-finite state stops the run whatever the option (a non-finite start is an input error).
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -18,6 +19,7 @@
 
 #include "host/run_driver.h"
 #include "host/simulation.h"
+#include "kernels/particles.h"
 #include "physics_helpers.h"
 
 namespace {
@@ -52,6 +54,7 @@ SimulationConfig open_box(bool with_shot) {
     c.particles.add(sand, bed.radius[i], bed.position[i]);
   }
   c.outside_domain = OutsideDomain::remove;
+  c.max_start_overlap = 0.15;  // the packing starts squeezed: overlaps up to ~9 % of r
   return c;
 }
 
@@ -172,17 +175,76 @@ TEST(OutsideDomain, ABondedGrainLeavingLosesItsBond) {
 }
 
 // A non-finite state stops the run even where outside particles are removed.
+// Overwrites the velocity of particle `id` in a checkpoint file with +inf (HDF5: the state's byte
+// columns "particles.gid" and "particles.<kVelX>", kernels/particles.h).
+void make_velocity_infinite(const std::string& path, int64_t id) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0) << path;
+  auto column = [&](const std::string& name, std::vector<uint8_t>& bytes, bool write) {
+    const hid_t set = H5Dopen2(file, ("state/" + name).c_str(), H5P_DEFAULT);
+    ASSERT_GE(set, 0) << name;
+    if (!write) bytes.resize(static_cast<std::size_t>(H5Dget_storage_size(set)));
+    const herr_t status = write ? H5Dwrite(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data())
+                                : H5Dread(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
+    EXPECT_GE(status, 0) << name;
+    H5Dclose(set);
+  };
+  std::vector<uint8_t> gid, vx;
+  const std::string velocity = "particles." + std::to_string(kVelX);
+  column("particles.gid", gid, false);
+  column(velocity, vx, false);
+  ASSERT_EQ(gid.size() / sizeof(int64_t), vx.size() / sizeof(double));
+  bool found = false;
+  for (std::size_t k = 0; k < gid.size() / sizeof(int64_t); ++k) {
+    int64_t g = 0;
+    std::memcpy(&g, gid.data() + k * sizeof g, sizeof g);
+    if (g != id) continue;
+    const double inf = std::numeric_limits<double>::infinity();
+    std::memcpy(vx.data() + k * sizeof inf, &inf, sizeof inf);
+    found = true;
+  }
+  ASSERT_TRUE(found) << "no particle " << id << " in " << path;
+  column(velocity, vx, true);
+  H5Fclose(file);
+}
+
+// A state that turns non-finite during a run (here written into a checkpoint, which the start
+// checks of host/start_state.h do not see: a non-finite start is an input error) stops the run
+// whatever outside_domain says.
 TEST(OutsideDomain, NonFiniteStateStopsEvenWhenRemoving) {
-  SimulationConfig c = open_box(false);
-  c.particles.velocity[7] = {std::numeric_limits<double>::infinity(), 0, 0};
+  const SimulationConfig c = open_box(false);
+  const std::string path =
+      (fs::temp_directory_path() / ("odem_removal_nan_" + std::to_string(getpid()) + ".h5")).string();
+  {
+    Simulation sim(c);
+    sim.advance(10);
+    sim.save_checkpoint(path);
+  }
+  make_velocity_infinite(path, 7);
   try {
     Simulation sim(c);
+    sim.load_checkpoint(path);
+    sim.request_rebuild();  // the particle guards run at the next rebuild
     sim.advance(10);
     ADD_FAILURE() << "the run went on";
   } catch (const GuardError& e) {
     EXPECT_EQ(e.report.guard, "non_finite") << e.what();
     ASSERT_EQ(e.report.particles.size(), 1u);
     EXPECT_EQ(e.report.particles[0].id, 7);
+  }
+  fs::remove(path);
+}
+
+// A non-finite start is refused before the run: an input error naming the particle.
+TEST(OutsideDomain, NonFiniteStartIsAnInputErrorEvenWhenRemoving) {
+  SimulationConfig c = open_box(false);
+  c.particles.velocity[7] = {std::numeric_limits<double>::infinity(), 0, 0};
+  try {
+    Simulation sim(c);
+    ADD_FAILURE() << "a non-finite start was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 7: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be finite"), std::string::npos) << e.what();
   }
 }
 

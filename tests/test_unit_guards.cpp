@@ -107,6 +107,7 @@ SimulationConfig packed_box(double dt, ContactLaw law = {0.9, 0.5, 0.0}) {
   add_dense_packing(c.particles, soft, 5, 5, 5, 2.0e-3, {1.2e-3, 1.2e-3, 1.2e-3}, 0.1e-3, 0.9e-3,
                     1.0e-3, 0.02e-3, 0.01, 3);
   c.guard_every = 10;
+  c.max_start_overlap = 0.15;  // the packing starts squeezed: overlaps up to ~9 % of r
   return c;
 }
 

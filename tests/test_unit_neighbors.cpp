@@ -55,6 +55,8 @@ SimulationConfig packing_scene(const Packing& p) {
   add_box_walls(c, lo, hi, mat);
   add_dense_packing(c.particles, mat, p.n, p.n, p.n, kSpacing, {0, 0, 0}, 0.015e-3, 0.3e-3, 0.7e-3,
                     0.02e-3, kSqueeze, p.seed);
+  // The packing starts squeezed by 5 %: overlaps up to ~20 % of the smaller radius.
+  c.max_start_overlap = 0.3;
   std::mt19937_64 rng(p.seed + 1000);
   for (std::size_t i = 0; i < c.particles.size(); ++i) {
     c.particles.velocity[i] = random_in_ball(rng, p.v_max);
