@@ -69,6 +69,7 @@ SimulationConfig lattice_bed(int grains) {
   c.rolling = RollingModel::epsd2;
   c.materials = {{"sand", 1e8, 0.3, 2600}, {"steel", 2e11, 0.3, 7865}};
   c.pairs = {{0, 0, 0.6, 0.52, 0.3}, {0, 1, 0.6, 0.5, 0.05}};
+  c.max_start_overlap = 0.2;  // the lattice is squeezed by 3 %: overlaps up to ~13 % of r
   const double spacing = 1e-3;
   const int side = static_cast<int>(std::ceil(std::cbrt(grains * 4.0 / M_PI))) + 1;
   const double half = 0.5 * (side - 1) * spacing;

@@ -22,6 +22,7 @@
 #include "kernels/device_array.h"
 #include "kernels/parallel.h"
 #include "odem_process.h"
+#include "small_case.h"
 
 namespace {
 
@@ -91,38 +92,12 @@ std::string temp_dir(const std::string& tag) {
   return d.string();
 }
 
-// Two spheres meeting above a floor, written by the test (it needs no source tree, so that
+// The small case of small_case.h, written by the test (it needs no source tree, so that
 // perf/gpu_check.sh runs it from its bundle).
 const std::string& example_case() {
   static const std::string path = [] {
     const std::string p = temp_dir("case") + ".toml";
-    std::ofstream(p) << R"(
-[simulation]
-dt = 1e-7
-steps = 20
-[domain]
-min = [-0.05, -0.05, 0.0]
-max = [0.05, 0.05, 0.1]
-[[material]]
-name = "alumina"
-youngs_modulus = 3.8e11
-poisson_ratio = 0.23
-density = 3900.0
-[[pair]]
-materials = ["alumina", "alumina"]
-restitution = 0.9
-friction = 0.3
-[[wall]]
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "alumina"
-[[particles]]
-material = "alumina"
-radius = [0.005]
-position = [[-0.0055, 0.0, 0.02], [0.0055, 0.0, 0.02]]
-velocity = [[0.5, 0.0, 0.0], [-0.5, 0.0, 0.0]]
-)";
+    std::ofstream(p) << odem::test::small_case();
     return p;
   }();
   return path;
@@ -133,11 +108,11 @@ struct ExampleRun {
   nlohmann::json summary;  // null when the run wrote none
 };
 
-// 20 steps of the two-sphere example with extra arguments and environment.
+// 20 steps of the small case with extra arguments and environment.
 ExampleRun run_example(const std::string& tag, std::vector<std::string> extra,
                 const odem::test::Environment& env) {
   const std::string dir = temp_dir(tag);
-  std::vector<std::string> args{"run", example_case(), "--out", dir};
+  std::vector<std::string> args{"run", example_case(), "--out", dir, "--set", "simulation.steps=20"};
   args.insert(args.end(), extra.begin(), extra.end());
   ExampleRun r{odem::test::run_odem(args, dir + ".log", env), nullptr};
   std::ifstream in(dir + "/summary.json");
@@ -205,8 +180,9 @@ TEST(ExecutionDevice, InfoListsTheDevice) {
   const std::string expected =
       kOffloadBuild ? "execution device: device 0 of " : "execution device: host (";
   EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
-  if (kOffloadBuild)
+  if (kOffloadBuild) {
     EXPECT_NE(r.output.find("offload plugin loaded: /"), std::string::npos) << r.output;
+  }
 }
 
 }  // namespace
