@@ -161,6 +161,22 @@ StartOverlaps find_start_overlaps(const ParticleSpec& p, double limit) {
 
 void check_start_state(const SimulationConfig& c) {
   const std::string where = c.case_file.empty() ? "" : c.case_file + ": ";
+  if (!(c.dt > 0.0) || !std::isfinite(c.dt))
+    throw InputError(where + "simulation.dt = " + std::to_string(c.dt) + ": must be positive and finite");
+  for (std::size_t m = 0; m < c.materials.size(); ++m) {
+    const Material& mat = c.materials[m];
+    const std::string material = where + "material " + std::to_string(m) + " ('" + mat.name + "')";
+    auto positive = [&](double v, const char* what) {
+      if (!(v > 0.0) || !std::isfinite(v))
+        throw InputError(material + ": " + what + " " + std::to_string(v) +
+                         ": must be positive and finite");
+    };
+    positive(mat.density, "density");
+    positive(mat.youngs_modulus, "Young's modulus");
+    if (!(mat.poisson_ratio >= 0.0 && mat.poisson_ratio < 0.5))
+      throw InputError(material + ": Poisson's ratio " + std::to_string(mat.poisson_ratio) +
+                       ": must be in [0, 0.5)");
+  }
   const ParticleSpec& p = c.particles;
   const int materials = static_cast<int>(c.materials.size());
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -26,7 +26,9 @@ struct StartOverlaps {
 // diameter (a hash of the occupied cells: no array over the whole domain).
 StartOverlaps find_start_overlaps(const ParticleSpec& particles, double limit);
 
-// Throws InputError, naming the particle(s) and the value, for: a non-finite position,
+// Throws InputError, naming the particle(s), material or key and the value, for: a time step or
+// a material density or Young's modulus that is not positive and finite, a Poisson's ratio
+// outside [0, 0.5); a non-finite position,
 // velocity or angular velocity; a radius that is not positive and finite; a material index
 // that does not exist; two particles at the same position (no contact direction); two
 // particles overlapping by more than config.max_start_overlap of the smaller radius.

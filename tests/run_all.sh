@@ -22,6 +22,10 @@ run_ctest() {
   ctest --preset "$preset" -j "$jobs" --timeout 900 || failed+=("test ${preset}")
 }
 
+# CITATION.cff gives the version of project() in CMakeLists.txt (the one place it is set).
+project_version=$(sed -n 's/^project(odem VERSION \([0-9.]*\).*/\1/p' CMakeLists.txt)
+grep -qx "version: ${project_version}" CITATION.cff ||
+  { echo "CITATION.cff: version is not ${project_version} (CMakeLists.txt)"; failed+=("citation version"); }
 for preset in none host-device; do
   echo "=== build ${preset} ==="
   cmake --preset "$preset" >/dev/null

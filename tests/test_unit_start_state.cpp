@@ -6,8 +6,9 @@
 // - coincident particles (no contact direction: the normal d/|d| is 0/0) and particles
 //   overlapping beyond simulation.max_start_overlap stop `odem run` with exit code 2 naming both
 //   ids, and the key lets a deliberately squeezed packing start;
-// - non-finite values, a radius that is not positive, a material that does not exist: each its
-//   own message from the engine's constructor.
+// - non-finite values, a radius that is not positive, a material that does not exist, a time step
+//   or material constant out of range (Hertz stiffness sqrt(R*) E*, mass 4/3 pi r^3 rho): each
+//   its own message from the engine's constructor.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -177,6 +178,18 @@ TEST(StartState, EveryStateThatMakesTheFirstStepNonFiniteHasItsOwnMessage) {
     c = two_grains();
     c.particles.material[1] = 3;
     v.push_back({"particle 1: material index 3 does not exist", c});
+    c = two_grains();
+    c.dt = 0.0;
+    v.push_back({"simulation.dt = 0.000000: must be positive and finite", c});
+    c = two_grains();
+    c.materials[0].density = 0.0;
+    v.push_back({"material 0 ('glass'): density 0.000000: must be positive and finite", c});
+    c = two_grains();
+    c.materials[0].youngs_modulus = -1.0;
+    v.push_back({"material 0 ('glass'): Young's modulus -1.000000", c});
+    c = two_grains();
+    c.materials[0].poisson_ratio = 0.5;
+    v.push_back({"material 0 ('glass'): Poisson's ratio 0.500000: must be in [0, 0.5)", c});
     c = two_grains();
     c.particles.position[1] = c.particles.position[0];
     v.push_back({"particles 0 and 1 are both at (-0.002, 0, 0) m", c});
