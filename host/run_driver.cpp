@@ -448,13 +448,14 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   const double n = static_cast<double>(config.particles.size());
   nlohmann::json bytes_by_part = nlohmann::json::object();
   for (const auto& [part, bytes] : sim.device_bytes_by_part()) bytes_by_part[part] = bytes / n;
+  const ExecutionPlace place = execution_place();
   nlohmann::json summary = {
       {"case", config.case_name},
       {"case_file", config.case_file},
       {"odem_version", ODEM_VERSION},
       {"offload", ODEM_OFFLOAD_NAME},
-      {"device", describe(execution_place())},
-      {"execution", execution_json(execution_place())},
+      {"device", describe(place)},
+      {"execution", execution_json(place)},
       {"threads", omp_get_max_threads()},
       {"steps", sim.step()},
       {"dt", config.dt},
