@@ -32,30 +32,36 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # The CPU and emulated-device builds keep IEEE evaluation order (no FMA contraction), so their
 # results agree to round-off (tests/compare_builds.sh); the GPU build may contract.
-set(ODEM_OFFLOAD_FLAGS "")
+#
+# ODEM_CPU_FLAGS apply to every module; ODEM_DEVICE_FLAGS only to device code (the engine module,
+# which launches the kernels, and the tests and benchmarks that call kernels themselves) and to
+# the link of every executable.
+set(ODEM_CPU_FLAGS "")
+set(ODEM_DEVICE_FLAGS "")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT ODEM_OFFLOAD STREQUAL "nvptx")
+  # With gcc-12-offload-nvptx installed, g++ would try to build target regions for nvptx.
+  list(APPEND ODEM_CPU_FLAGS -foffload=disable)
+endif()
 if(ODEM_OFFLOAD STREQUAL "none")
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    # With gcc-12-offload-nvptx installed, g++ would try to build target regions for nvptx.
-    list(APPEND ODEM_OFFLOAD_FLAGS -foffload=disable)
-  endif()
   if(ODEM_NATIVE)
-    list(APPEND ODEM_OFFLOAD_FLAGS -march=native)
+    list(APPEND ODEM_CPU_FLAGS -march=native)
   endif()
   # -fno-math-errno: std::sqrt need not set errno, so loops with square roots vectorise (the
-  # pair kernel's batch loop, kernels/pair_forces.h); the results are unchanged.
-  list(APPEND ODEM_OFFLOAD_FLAGS -ffp-contract=off -fno-math-errno)
+  # pair kernel's batch loop, kernels/loops/pair_forces.h); the results are unchanged.
+  list(APPEND ODEM_CPU_FLAGS -ffp-contract=off -fno-math-errno)
 elseif(ODEM_OFFLOAD STREQUAL "host-device")
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "ODEM_OFFLOAD=host-device needs clang (clang++-16), not ${CMAKE_CXX_COMPILER_ID}")
   endif()
-  list(APPEND ODEM_OFFLOAD_FLAGS -fopenmp-targets=x86_64-pc-linux-gnu -ffp-contract=off)
+  list(APPEND ODEM_CPU_FLAGS -ffp-contract=off)
+  list(APPEND ODEM_DEVICE_FLAGS -fopenmp-targets=x86_64-pc-linux-gnu)
 elseif(ODEM_OFFLOAD STREQUAL "nvptx")
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    list(APPEND ODEM_OFFLOAD_FLAGS -fopenmp-targets=nvptx64-nvidia-cuda
+    list(APPEND ODEM_DEVICE_FLAGS -fopenmp-targets=nvptx64-nvidia-cuda
          --offload-arch=${ODEM_CUDA_ARCH} -Wno-unknown-cuda-version)
   elseif(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    list(APPEND ODEM_OFFLOAD_FLAGS -foffload=nvptx-none "-foffload-options=nvptx-none=-misa=sm_80 -lm -latomic"
-         -fno-stack-protector)
+    list(APPEND ODEM_CPU_FLAGS -fno-stack-protector)
+    list(APPEND ODEM_DEVICE_FLAGS -foffload=nvptx-none "-foffload-options=nvptx-none=-misa=sm_80 -lm -latomic")
   else()
     message(FATAL_ERROR "ODEM_OFFLOAD=nvptx needs clang++-16 or g++-12")
   endif()
@@ -63,11 +69,11 @@ else()
   message(FATAL_ERROR "ODEM_OFFLOAD must be none, host-device or nvptx (got '${ODEM_OFFLOAD}')")
 endif()
 
-# The offload runtime's plugin for this build (host/offload_runtime.h): its name's prefix and the
+# The offload runtime's plugin for this build (host/engine/offload_runtime.h): its name's prefix and the
 # folder of the compiler's runtime, where odem looks for it after the dynamic loader's own search
 # (clang-16's libomptarget would not look there: its plugin search ignores the executable's
 # RUNPATH and RPATH). A clang executable exports its dlopen, through which the runtime's
-# requests pass (host/offload_runtime.cpp); GCC's libgomp finds its plugin by itself.
+# requests pass (host/engine/offload_runtime.cpp); GCC's libgomp finds its plugin by itself.
 if(NOT ODEM_OFFLOAD STREQUAL "none")
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     if(ODEM_OFFLOAD STREQUAL "nvptx")
@@ -98,19 +104,23 @@ if(NOT ODEM_OFFLOAD STREQUAL "none")
   message(STATUS "odem: offload plugin ${ODEM_OFFLOAD_PLUGIN_PREFIX}* from ${ODEM_OFFLOAD_RUNTIME_DIR}")
 endif()
 
+# Options of all code, and those of device code on top (see ODEM_CPU_FLAGS above).
 add_library(odem_options INTERFACE)
-target_compile_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_OFFLOAD_FLAGS}
+target_compile_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_CPU_FLAGS}
                        $<$<CONFIG:Release>:-O3> -Wall -Wextra)
-target_link_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_OFFLOAD_FLAGS}
-                    ${ODEM_OFFLOAD_LINK_FLAGS})
+target_link_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_CPU_FLAGS}
+                    ${ODEM_DEVICE_FLAGS} ${ODEM_OFFLOAD_LINK_FLAGS})
 target_link_libraries(odem_options INTERFACE OpenMP::OpenMP_CXX)
+target_include_directories(odem_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_NAME="${ODEM_OFFLOAD}"
                            ODEM_VERSION="${PROJECT_VERSION}")
+add_library(odem_device_options INTERFACE)
+target_compile_options(odem_device_options INTERFACE ${ODEM_DEVICE_FLAGS})
 if(NOT ODEM_OFFLOAD STREQUAL "none")
-  target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_DEVICE=1)
+  target_compile_definitions(odem_device_options INTERFACE ODEM_OFFLOAD_DEVICE=1)
 endif()
 if(ODEM_OFFLOAD STREQUAL "nvptx")
-  target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_NVPTX=1)
+  target_compile_definitions(odem_device_options INTERFACE ODEM_OFFLOAD_NVPTX=1)
 endif()
 if(ODEM_SANITIZE OR ODEM_FUZZ)
   if(NOT ODEM_OFFLOAD STREQUAL "none")
@@ -130,23 +140,49 @@ if(ODEM_SANITIZE OR ODEM_FUZZ)
   target_link_options(odem_options INTERFACE ${ODEM_SANITIZE_FLAGS})
 endif()
 
-# The engine and host layer as objects (device code in static archives is fragile with clang's
-# offload linker; objects link into each executable directly).
-file(GLOB ODEM_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/*.cpp)
-list(REMOVE_ITEM ODEM_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/host/main.cpp)
-add_library(odem_core OBJECT ${ODEM_HOST_SOURCES})
-target_include_directories(odem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(odem_core PUBLIC odem_options Eigen3::Eigen tomlplusplus::tomlplusplus
-                      nlohmann_json::nlohmann_json ${HDF5_LIBRARIES})
-target_compile_definitions(odem_core PUBLIC ${HDF5_DEFINITIONS}
-                           ODEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# The modules (docs/ARCHITECTURE.md). kernels/ is header-only: kernels/core, kernels/contact,
+# kernels/neighbor, kernels/loops. host/ has one object library per folder, each linking only the
+# modules below it:
+#   cli -> run -> scene, analysis -> io -> engine -> common
+# (scene, analysis and io may each use engine and common; tools/check_layout.py checks every
+# #include against this rule and runs in the tests). Only the engine is device code. Objects, not
+# static archives: device code in archives is fragile with clang's offload linker; odem_core
+# brings every module's objects into an executable.
+find_package(Python3 COMPONENTS Interpreter)
+function(odem_module name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/${name}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX "/host/cli/main\\.cpp$")
+  add_library(odem_${name} OBJECT ${sources})
+  target_link_libraries(odem_${name} PUBLIC odem_options ${ARGN})
+endfunction()
+odem_module(common ${HDF5_LIBRARIES})
+target_include_directories(odem_common PUBLIC ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(odem_common PUBLIC ${HDF5_DEFINITIONS})
+odem_module(engine odem_common Eigen3::Eigen)
+target_link_libraries(odem_engine PRIVATE odem_device_options)
+odem_module(io odem_engine nlohmann_json::nlohmann_json)
+odem_module(scene odem_io tomlplusplus::tomlplusplus)
+odem_module(analysis odem_engine nlohmann_json::nlohmann_json)
+odem_module(run odem_scene odem_analysis)
+target_compile_definitions(odem_run PRIVATE ODEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 if(NOT ODEM_OFFLOAD STREQUAL "none")
-  set_source_files_properties(host/offload_runtime.cpp PROPERTIES COMPILE_DEFINITIONS
+  set_source_files_properties(host/engine/offload_runtime.cpp PROPERTIES COMPILE_DEFINITIONS
     "ODEM_OFFLOAD_PLUGIN_PREFIX=\"${ODEM_OFFLOAD_PLUGIN_PREFIX}\";ODEM_OFFLOAD_RUNTIME_DIR=\"${ODEM_OFFLOAD_RUNTIME_DIR}\"")
 endif()
+add_library(odem_core INTERFACE)
+target_link_libraries(odem_core INTERFACE odem_run)
+target_sources(odem_core INTERFACE
+  $<TARGET_OBJECTS:odem_common> $<TARGET_OBJECTS:odem_engine> $<TARGET_OBJECTS:odem_io>
+  $<TARGET_OBJECTS:odem_scene> $<TARGET_OBJECTS:odem_analysis> $<TARGET_OBJECTS:odem_run>)
 
-add_executable(odem host/main.cpp)
+add_executable(odem host/cli/main.cpp)
 target_link_libraries(odem PRIVATE odem_core)
+
+# Tests and benchmarks call kernels and the engine directly: device code, with the source folder
+# for their data.
+add_library(odem_device_code INTERFACE)
+target_link_libraries(odem_device_code INTERFACE odem_core odem_device_options Eigen3::Eigen)
+target_compile_definitions(odem_device_code INTERFACE ODEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 if(ODEM_TESTS)
   enable_testing()

@@ -2,7 +2,7 @@
 """Run time against error (perf/README.md).
 
 Sweeps the time step, as fractions of the largest dt odem recommends for the case (the Rayleigh,
-Hertz and bond time scales of host/timestep_check.h, read from odem's --strict refusal), the
+Hertz and bond time scales of host/engine/timestep_check.h, read from odem's --strict refusal), the
 neighbour skin (simulation.skin; 0 = the engine's default; a rebuild follows when a grain has moved
 half the skin) and any other --set key (--axis), on:
 

@@ -43,7 +43,7 @@ else
   python3 -c "import sys, tarfile; tarfile.open(sys.argv[1]).extractall(sys.argv[2])" "$bundle/bundle.tar.xz" "$work"
 fi || { echo "gpu_check: cannot unpack $bundle/bundle.tar.xz" >&2; exit 2; }
 # The bundle's shared libraries (HDF5, libomp, ...). The offload plugin needs no path: odem looks
-# for it beside itself (bin/../lib, host/offload_runtime.h) as well.
+# for it beside itself (bin/../lib, host/engine/offload_runtime.h) as well.
 export LD_LIBRARY_PATH="$work/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 export OMP_TARGET_OFFLOAD=MANDATORY  # a missing device is an error, never a silent CPU run
 unset ODEM_DEVICE                    # the default device, never a choice of the host

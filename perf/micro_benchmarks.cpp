@@ -27,14 +27,14 @@
 #include <string>
 #include <vector>
 
-#include "host/agglomerate.h"
-#include "host/case_file.h"
-#include "host/engine.h"
-#include "host/errors.h"
-#include "host/materials.h"
-#include "host/simulation.h"
-#include "kernels/integrator.h"
-#include "kernels/reductions.h"
+#include "host/scene/agglomerate.h"
+#include "host/scene/case_file.h"
+#include "host/engine/engine.h"
+#include "host/common/errors.h"
+#include "host/engine/materials.h"
+#include "host/engine/simulation.h"
+#include "kernels/loops/integrator.h"
+#include "kernels/loops/reductions.h"
 #include "tests/physics_helpers.h"
 
 namespace odem::perf {
@@ -160,7 +160,7 @@ SimulationConfig scene_config(const SceneOptions& o) {
   return c;
 }
 
-// The device state of one scene (host/engine.h, as the engine runs it), with each phase of a
+// The device state of one scene (host/engine/engine.h, as the engine runs it), with each phase of a
 // step callable on its own.
 class Scene {
  public:
@@ -261,7 +261,7 @@ void register_benchmarks(const SceneOptions& bed) {
   add("force_assembly", impact, [](Scene& s) { s.assemble<true, true>(); }, per_particle);
   add("integration", bed, [](Scene& s) { benchmark::DoNotOptimize(s.integrate()); }, per_particle);
 
-  // The whole engine step (host/simulation.h), rebuilds included when the grains move far enough.
+  // The whole engine step (host/engine/simulation.h), rebuilds included when the grains move far enough.
   for (const SceneOptions& o : {bed, impact}) {
     benchmark::RegisterBenchmark(("step/" + o.name()).c_str(), [o](benchmark::State& state) {
       Simulation sim(scene(o).config());

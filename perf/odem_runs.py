@@ -75,7 +75,7 @@ def run(odem, case, out, sets, strict=False, threads=None, reuse=False):
 
 
 def dt_limit(odem, case, sets, scratch):
-    """odem's recommended largest dt for the case (host/timestep_check.h) and what sets it: the
+    """odem's recommended largest dt for the case (host/engine/timestep_check.h) and what sets it: the
     --strict refusal of dt = 1 s prints it to 3 digits, then bisection between refused and
     accepted one-step --strict runs pins it to 1e-6. Exits with odem's message when odem
     refuses the case for another reason (a bad --set key, say)."""

@@ -4,7 +4,7 @@
 On a bonded projectile hitting a sand bed (default perf/cases/stress_impact.toml), each scene (an
 impact speed, agglomerate.0.velocity, and a bond/bed stiffness contrast, bond.youngs_modulus over
 material 0's) runs at time steps of several multiples of the largest dt odem recommends for it
-(host/timestep_check.h). Per run it records:
+(host/engine/timestep_check.h). Per run it records:
   warned   the run printed the time-step warning; strict: exit status of --strict (2 = refused)
   exit     0 finished, 3 a run guard stopped it (its message is shown, whichever guard it was)
   finite   no NaN or infinity in series.csv, timeseries.csv, the snapshots or summary.json

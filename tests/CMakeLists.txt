@@ -34,7 +34,7 @@ foreach(src ${ODEM_TEST_SOURCES})
     message(FATAL_ERROR "${src}: test files are named test_unit_*.cpp or test_physics_*.cpp")
   endif()
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE odem_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE odem_device_code GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ODEM_BINARY="$<TARGET_FILE:odem>")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label}
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)

@@ -2,7 +2,7 @@
 // benchmarks, scene builders (one or two spheres, a sphere near a plane, a box of walls, random
 // packings), Hertz theory, brute-force contact enumeration and state comparison.
 //
-// Everything goes through the public engine API (host/simulation.h, host/config.h); the only
+// Everything goes through the public engine API (host/engine/simulation.h, host/engine/config.h); the only
 // kernel functions used directly are the contact laws themselves (brute-force references).
 #pragma once
 #include <omp.h>
@@ -18,12 +18,12 @@
 #include <utility>
 #include <vector>
 
-#include "host/config.h"
-#include "host/materials.h"
-#include "host/particle_state.h"
-#include "host/simulation.h"
-#include "kernels/vec3.h"
-#include "kernels/walls.h"
+#include "host/engine/config.h"
+#include "host/engine/materials.h"
+#include "host/engine/particle_state.h"
+#include "host/engine/simulation.h"
+#include "kernels/core/vec3.h"
+#include "kernels/core/walls.h"
 
 namespace odem::test {
 
@@ -139,7 +139,7 @@ inline SimulationConfig sphere_plane_scene(const SpherePlane& s) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Effective contact quantities (Johnson 1985): E*, G* from host/materials.h, R*, m*.
+// Effective contact quantities (Johnson 1985): E*, G* from host/engine/materials.h, R*, m*.
 struct Effective {
   double e_star, g_star, r_eff, m_eff;
 };
@@ -188,7 +188,7 @@ inline double hertz_elastic_energy(double e_star, double r_eff, double overlap) 
 
 // ---------------------------------------------------------------------------------------------
 // Brute-force contact enumeration, O(N^2), on a downloaded state (id order). The geometry is
-// computed exactly as in kernels/pair_forces.h and kernels/force_assembly.h, with the pair seen
+// computed exactly as in kernels/loops/pair_forces.h and kernels/loops/force_assembly.h, with the pair seen
 // from i, the lower id, and n pointing from j to i (the kernels own a pair by storage index; the
 // contact law is antisymmetric, so the sums per particle do not depend on the side).
 struct PairContact {

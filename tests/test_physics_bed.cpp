@@ -1,4 +1,4 @@
-// Bed preparation (host/bed_preparation.h): 800 polydisperse sand grains with the paper's
+// Bed preparation (host/run/bed_preparation.h): 800 polydisperse sand grains with the paper's
 // parameters (Carvalho, Lima & Franklin 2023, Tables I-II) poured into a steel cylinder, settled
 // and cut flat. References: the paper's bed packing fraction 0.554; random packings of frictional
 // polydisperse spheres lie between random loose (~0.55) and random close packing (~0.64), and a
@@ -12,8 +12,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "host/bed_preparation.h"
-#include "host/snapshot.h"
+#include "host/run/bed_preparation.h"
+#include "host/io/snapshot.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Physics tests of the parallel-bond model (kernels/bonds.h).
+// Physics tests of the parallel-bond model (kernels/loops/bonds.h).
 //
 // References: Potyondy & Cundall (2004) for the bond stiffnesses K_n = E A/L0, K_t = G A/L0,
 // K_tor = G J/L0, K_ben = E I/L0; Guo et al. (2013) for the damping -2 beta sqrt(m* K) (so the
@@ -10,9 +10,9 @@
 #include <cmath>
 #include <vector>
 
-#include "host/simulation.h"
-#include "host/timestep_check.h"
-#include "kernels/particles.h"
+#include "host/engine/simulation.h"
+#include "host/engine/timestep_check.h"
+#include "kernels/core/particles.h"
 #include "physics_helpers.h"
 
 namespace {

@@ -1,4 +1,4 @@
-// The crater campaign command, host/crater_campaign.py: a 2 x 1 x 1 campaign of a tiny impact case
+// The crater campaign command, host/python/crater_campaign.py: a 2 x 1 x 1 campaign of a tiny impact case
 // runs both runs and writes campaign.csv; a second invocation skips both; a run whose summary.json
 // is gone but whose checkpoint.h5 is there is resumed and ends exactly as before; a campaign file
 // with an unknown key is refused with exit status 2.
@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kPython = "/usr/bin/python3";
-const std::string kScript = std::string(ODEM_SOURCE_DIR) + "/host/crater_campaign.py";
+const std::string kScript = std::string(ODEM_SOURCE_DIR) + "/host/python/crater_campaign.py";
 
 // 60 grains in a 5-mm cylinder and a 12-grain bonded projectile above them; the campaign sets the
 // projectile's velocity, spin and bond strengths. 5000 steps of 72 particles: well under a second.
@@ -228,10 +228,10 @@ TEST_F(Campaign, RunsSkipsAndResumes) {
   EXPECT_EQ(resumed["crater"]["diameter"], summary_a["crater"]["diameter"]);  // null when no crater
   EXPECT_EQ(resumed["crater"], summary_a["crater"]);  // every crater metric, bitwise
 
-  // 4. The campaign figures of host/crater_figures.py over both runs (spinning, one height): the
+  // 4. The campaign figures of host/python/crater_figures.py over both runs (spinning, one height): the
   //    table, the metrics against K_w/K_v and the spreading of the projectile's grains, as PNG.
   const fs::path figures = dir_ / "figures";
-  const std::string cmd = kPython + " '" + std::string(ODEM_SOURCE_DIR) + "/host/crater_figures.py' '" +
+  const std::string cmd = kPython + " '" + std::string(ODEM_SOURCE_DIR) + "/host/python/crater_figures.py' '" +
                           a.string() + "' '" + b.string() + "' --out '" + figures.string() + "' > '" +
                           (dir_ / "figures.out").string() + "' 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(dir_ / "figures.out");

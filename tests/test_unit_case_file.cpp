@@ -1,4 +1,4 @@
-// The case-file reader (host/case_file.cpp), particle files and the time-step check.
+// The case-file reader (host/scene/case_file.cpp), particle files and the time-step check.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,12 +6,12 @@
 #include <string>
 #include <vector>
 
-#include "host/case_file.h"
-#include "host/errors.h"
-#include "host/materials.h"
-#include "host/run_driver.h"
-#include "host/snapshot.h"
-#include "host/timestep_check.h"
+#include "host/scene/case_file.h"
+#include "host/common/errors.h"
+#include "host/engine/materials.h"
+#include "host/run/run_driver.h"
+#include "host/io/snapshot.h"
+#include "host/engine/timestep_check.h"
 
 namespace odem {
 namespace {

@@ -12,8 +12,8 @@
 
 #include <string>
 
-#include "host/case_file.h"
-#include "host/errors.h"
+#include "host/scene/case_file.h"
+#include "host/common/errors.h"
 
 namespace {
 

@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <string>
 
-#include "host/case_file.h"
-#include "host/errors.h"
-#include "host/simulation.h"
+#include "host/scene/case_file.h"
+#include "host/common/errors.h"
+#include "host/engine/simulation.h"
 #include "physics_helpers.h"
 
 namespace {

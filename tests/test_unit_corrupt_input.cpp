@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "host/snapshot.h"
+#include "host/io/snapshot.h"
 #include "odem_process.h"
 #include "small_case.h"
 

@@ -1,4 +1,4 @@
-// Crater analysis (host/crater_analysis.h) on synthetic beds whose free surface is prescribed:
+// Crater analysis (host/analysis/crater_analysis.h) on synthetic beds whose free surface is prescribed:
 // a square grid of grains whose tops follow z_s(x, y) (a paraboloid crater with a Gaussian rim),
 // hand-made bond graphs, known projectile-grain distributions and a simple cubic lattice.
 #include <gtest/gtest.h>
@@ -15,9 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/crater_analysis.h"
-#include "host/errors.h"
-#include "kernels/particles.h"
+#include "host/analysis/crater_analysis.h"
+#include "host/common/errors.h"
+#include "kernels/core/particles.h"
 
 namespace odem {
 namespace {

@@ -1,7 +1,7 @@
 // Where the kernels run, checked rather than assumed (issue 28).
 // - An offload build's tests run under OMP_TARGET_OFFLOAD=MANDATORY (tests/CMakeLists.txt), so a
 //   target region that cannot reach the device stops its test instead of running on the host.
-// - Kernel regions of every loop form of kernels/parallel.h (ODEM_FOR, ODEM_FOR_REDUCE,
+// - Kernel regions of every loop form of kernels/core/parallel.h (ODEM_FOR, ODEM_FOR_REDUCE,
 //   ODEM_SERIAL) report omp_is_initial_device() == 0 in an offload build: the test fails if one
 //   ran on the initial device (the CPU build runs them on the host, and says so).
 // - `odem run` says where its kernels ran in summary.json ("execution"); an offload build with
@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "host/device_info.h"
-#include "kernels/device_array.h"
-#include "kernels/parallel.h"
+#include "host/engine/device_info.h"
+#include "kernels/core/device_array.h"
+#include "kernels/core/parallel.h"
 #include "odem_process.h"
 #include "small_case.h"
 

@@ -1,4 +1,4 @@
-// The generators of host/grain_generator.h ([[random_grains]]) and host/agglomerate.h
+// The generators of host/scene/grain_generator.h ([[random_grains]]) and host/scene/agglomerate.h
 // ([[agglomerate]]), and their case-file blocks with [bond].
 #include <gtest/gtest.h>
 
@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "host/agglomerate.h"
-#include "host/case_file.h"
-#include "host/errors.h"
-#include "host/grain_generator.h"
-#include "kernels/particles.h"
+#include "host/scene/agglomerate.h"
+#include "host/scene/case_file.h"
+#include "host/common/errors.h"
+#include "host/scene/grain_generator.h"
+#include "kernels/core/particles.h"
 
 namespace odem {
 namespace {

@@ -1,7 +1,7 @@
 // Capacity: nothing in the engine has a fixed number of neighbour pairs or contacts. The Verlet
-// list (kernels/neighbor_list.h) is counted, scanned and sized at every rebuild, the contact
+// list (kernels/neighbor/neighbor_list.h) is counted, scanned and sized at every rebuild, the contact
 // slots (partner shares, pair history, bond-of-slot) follow its size, and the history is carried
-// into the new list (kernels/neighbor_list.h); wall history is one entry per (wall, particle) and
+// into the new list (kernels/neighbor/neighbor_list.h); wall history is one entry per (wall, particle) and
 // bonds are fixed at set-up. So a scene that compacts can only gain contacts, never drop them.
 // Test: a dilute cloud of 1000 grains with no neighbour pair at all at the start collapses onto
 // itself (uniform implosion) until it has ~2 contacts per grain; the contact count equals the

@@ -1,4 +1,4 @@
-// simulation.outside_domain = "delete" (host/simulation.cpp, kernels/cell_sort.h): a particle
+// simulation.outside_domain = "delete" (host/engine/simulation.cpp, kernels/neighbor/cell_sort.h): a particle
 // whose centre leaves the domain is removed for good at the next neighbour rebuild (the cell sort
 // puts it in an extra last bin and the live count shrinks), its bonds break, and everything else
 // goes on exactly as if it had never been there: contact histories (tangential and rolling
@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "host/run_driver.h"
-#include "host/simulation.h"
-#include "kernels/particles.h"
+#include "host/run/run_driver.h"
+#include "host/engine/simulation.h"
+#include "kernels/core/particles.h"
 #include "physics_helpers.h"
 
 namespace {
@@ -176,7 +176,7 @@ TEST(OutsideDomain, ABondedGrainLeavingLosesItsBond) {
 
 // A non-finite state stops the run even where outside particles are removed.
 // Overwrites the velocity of particle `id` in a checkpoint file with +inf (HDF5: the state's byte
-// columns "particles.gid" and "particles.<kVelX>", kernels/particles.h).
+// columns "particles.gid" and "particles.<kVelX>", kernels/core/particles.h).
 void make_velocity_infinite(const std::string& path, int64_t id) {
   const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   ASSERT_GE(file, 0) << path;
@@ -209,7 +209,7 @@ void make_velocity_infinite(const std::string& path, int64_t id) {
 }
 
 // A state that turns non-finite during a run (here written into a checkpoint, which the start
-// checks of host/start_state.h do not see: a non-finite start is an input error) stops the run
+// checks of host/engine/start_state.h do not see: a non-finite start is an input error) stops the run
 // whatever outside_domain says.
 TEST(OutsideDomain, NonFiniteStateStopsEvenWhenRemoving) {
   const SimulationConfig c = open_box(false);

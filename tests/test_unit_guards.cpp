@@ -1,4 +1,4 @@
-// Run guards (host/simulation.cpp, host/run_driver.cpp):
+// Run guards (host/engine/simulation.cpp, host/run/run_driver.cpp):
 // - a contact overlapping beyond simulation.max_overlap of the smaller radius stops the run with
 //   a GuardError naming the step and both particles (or the wall); a sound collision passes;
 // - the energy guard: Simulation::total_energy() is kinetic + gravitational + the elastic energy
@@ -6,7 +6,7 @@
 //   EPSD2 rolling M_r^2 / 2 k_r) and of the bonds, so it is conserved where the models conserve
 //   energy; a time step well beyond the Rayleigh limit (Li, Xu & Thornton 2005) makes a packing
 //   gain energy and the guard stops it while the state is still finite, and at a sound time step
-//   (the limits of host/timestep_check.h) the same packing, a bed at rest and a ball bouncing with
+//   (the limits of host/engine/timestep_check.h) the same packing, a bed at rest and a ball bouncing with
 //   e = 1 pass; checkpoints keep the guard's reference;
 // - a guard that stops `odem run` leaves failure.json and failure_checkpoint.h5 naming the
 //   particle, and the last good checkpoint.h5 untouched.
@@ -22,10 +22,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "host/case_file.h"
-#include "host/errors.h"
-#include "host/run_driver.h"
-#include "host/simulation.h"
+#include "host/scene/case_file.h"
+#include "host/common/errors.h"
+#include "host/run/run_driver.h"
+#include "host/engine/simulation.h"
 #include "physics_helpers.h"
 
 namespace {
@@ -94,7 +94,7 @@ TEST(Guards, ExcessiveWallOverlapNamesTheWall) {
 
 // 125 soft grains (E = 1e7 Pa, r = 0.9-1 mm, rho = 2500) squeezed into a packing (overlaps up to
 // a few % of r) in a closed box of walls, under gravity. The Rayleigh time of the smallest grain
-// is 7.8e-5 s: the recommended dt is <= 1.6e-5 s, and the Hertz limit of host/timestep_check.h
+// is 7.8e-5 s: the recommended dt is <= 1.6e-5 s, and the Hertz limit of host/engine/timestep_check.h
 // for a grain falling across the domain is 7.9e-6 s.
 constexpr double kSoundDt = 5e-6, kUnstableDt = 9.3e-5;
 
@@ -193,7 +193,7 @@ TEST(EnergyGuard, TangentialAndRollingSpringsHoldTheirEnergy) {
 }
 
 // Two bonded grains, no gravity, no damping: stretched, sheared, twisted and bent by their initial
-// velocities and spins, the kinetic energy swings into the bond's springs (kernels/bonds.h) and
+// velocities and spins, the kinetic energy swings into the bond's springs (kernels/loops/bonds.h) and
 // back; total_energy() stays constant to 1e-3 of it.
 TEST(EnergyGuard, BondSpringsHoldTheirEnergy) {
   const double r = 0.5e-3;

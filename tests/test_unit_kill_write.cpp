@@ -1,7 +1,7 @@
 // Killed while writing: `odem run` writing a snapshot every 250 steps, a checkpoint every 200 and
 // a series row every 50 is ended by SIGKILL at 20 random moments (no handler runs, no checkpoint
 // is written on the way out). After each kill every snapshot and the checkpoint left behind are
-// complete (the atomic writes of host/atomic_file.h: a reader sees the old file or the new one,
+// complete (the atomic writes of host/common/atomic_file.h: a reader sees the old file or the new one,
 // never part of one; a killed writer leaves at most a `*.tmp.<pid>` beside them), and
 // `odem run --resume` from what is left ends with the same files as a run that was never
 // interrupted: every snapshot bitwise, series.csv, timeseries.csv and snapshots.xdmf byte for byte.
@@ -19,11 +19,11 @@
 #include <thread>
 #include <vector>
 
-#include "host/case_file.h"
-#include "host/errors.h"
-#include "host/run_output.h"
-#include "host/simulation.h"
-#include "host/snapshot.h"
+#include "host/scene/case_file.h"
+#include "host/common/errors.h"
+#include "host/io/run_output.h"
+#include "host/engine/simulation.h"
+#include "host/io/snapshot.h"
 #include "odem_process.h"
 #include "physics_helpers.h"
 

@@ -5,9 +5,9 @@
 // ~1 contact per sphere, overlaps up to 0.3 R*), in a box of six planes that the outer layer
 // overlaps. References:
 //   - contacts: an O(N^2) scan of all pairs and all (wall, particle) pairs;
-//   - forces: the contact laws of kernels/hertz_mindlin.h and kernels/rolling_resistance.h
+//   - forces: the contact laws of kernels/contact/hertz_mindlin.h and kernels/contact/rolling_resistance.h
 //     evaluated directly for every touching pair and wall on the host, with the conventions of
-//     kernels/pair_forces.h and kernels/force_assembly.h, summed per particle;
+//     kernels/loops/pair_forces.h and kernels/loops/force_assembly.h, summed per particle;
 //   - contact history: the same run with a forced re-sort before every step;
 //   - determinism: the engine sums in a fixed order (cell sort by gid, reverse list sorted by
 //     slot), so repeated runs and runs on 1 or 2 threads are bitwise identical.
@@ -18,9 +18,9 @@
 #include <random>
 #include <vector>
 
-#include "kernels/contact_params.h"
-#include "kernels/hertz_mindlin.h"
-#include "kernels/rolling_resistance.h"
+#include "kernels/contact/contact_params.h"
+#include "kernels/contact/hertz_mindlin.h"
+#include "kernels/contact/rolling_resistance.h"
 #include "physics_helpers.h"
 
 namespace odem::test {
@@ -161,7 +161,7 @@ double worst_relative(const std::vector<Vec3>& engine, const std::vector<Vec3>& 
 }
 
 // Velocities v + 0.5 dt F/m, spins w + 0.5 dt T/I, as the first half-kick computes them
-// (kernels/integrator.h), with masses as the engine computes them.
+// (kernels/loops/integrator.h), with masses as the engine computes them.
 void half_kick(const ParticleState& s, const SimulationConfig& c, double sign, std::vector<Vec3>& v,
                std::vector<Vec3>& w) {
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -338,7 +338,7 @@ TEST(Neighbors, ContactHistorySurvivesResort) {
 // and so does a run on 1 thread against one on 2 threads (fixed summation order everywhere).
 // On 1 thread the CPU pair kernel sums every particle's near partner shares itself; on 2, the
 // particles at the start of the second part, reached from the first, go through the reverse
-// list instead (kernels/neighbor_list.h, direct_sum): both ways must give the same bits (a sum
+// list instead (kernels/neighbor/neighbor_list.h, direct_sum): both ways must give the same bits (a sum
 // in another order differs within the 1000 steps). The device builds take the reverse list
 // for every particle; tests/compare_builds.sh checks that they agree with the CPU build.
 TEST(Neighbors, RunsAreBitwiseDeterministicAcrossRepeatsAndThreadCounts) {
@@ -371,7 +371,7 @@ TEST(Neighbors, RunsAreBitwiseDeterministicAcrossRepeatsAndThreadCounts) {
 #endif
 }
 
-// The contact pool (kernels/neighbor_list.h) only decides where the contacts that start between
+// The contact pool (kernels/neighbor/neighbor_list.h) only decides where the contacts that start between
 // two builds are stored: a pool of the minimum size, which has to grow during the run, and one
 // of every far slot, which never does, give bitwise identical runs. A contact lost or misplaced
 // when the pool grows (history, flag or partner share) changes the states within a few steps.

@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "host/atomic_file.h"
-#include "host/errors.h"
-#include "host/run_output.h"
-#include "host/snapshot.h"
+#include "host/common/atomic_file.h"
+#include "host/common/errors.h"
+#include "host/io/run_output.h"
+#include "host/io/snapshot.h"
 
 namespace odem {
 namespace {

@@ -14,8 +14,8 @@
 #include <thread>
 #include <vector>
 
-#include "host/particle_state.h"
-#include "host/snapshot.h"
+#include "host/engine/particle_state.h"
+#include "host/io/snapshot.h"
 #include "physics_helpers.h"
 
 namespace {
@@ -97,7 +97,7 @@ TEST_F(Resume, AfterSigtermMatchesStraightRun) {
   ASSERT_EQ(run_odem({"--out", long_straight, "--set", "simulation.steps=80000"}), 0);
   const std::string dir = temp_dir("signal");
   const pid_t pid = start_odem({"--out", dir, "--set", "simulation.steps=80000"});
-  // odem catches the signal from the moment the output folder exists (host/run_driver.cpp); on
+  // odem catches the signal from the moment the output folder exists (host/run/run_driver.cpp); on
   // a loaded machine that may take a while, so wait for it, then let it step for a moment.
   for (int k = 0; k < 6000 && !fs::exists(dir); ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -1,4 +1,4 @@
-// The start checks of host/start_state.h: a start state that would make the first step
+// The start checks of host/engine/start_state.h: a start state that would make the first step
 // non-finite, or that places particles inside each other, is an input error (exit code 2) with
 // its own message naming the particles, before anything reaches the device.
 // - find_start_overlaps (a hash grid, O(N)) finds exactly the overlapping pairs that the
@@ -20,9 +20,9 @@
 #include <string>
 #include <vector>
 
-#include "host/errors.h"
-#include "host/simulation.h"
-#include "host/start_state.h"
+#include "host/common/errors.h"
+#include "host/engine/simulation.h"
+#include "host/engine/start_state.h"
 #include "odem_process.h"
 #include "physics_helpers.h"
 

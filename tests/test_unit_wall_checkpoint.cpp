@@ -19,9 +19,9 @@
 #include <thread>
 #include <vector>
 
-#include "host/case_file.h"
-#include "host/run_output.h"
-#include "host/snapshot.h"
+#include "host/scene/case_file.h"
+#include "host/io/run_output.h"
+#include "host/io/snapshot.h"
 #include "odem_process.h"
 #include "physics_helpers.h"
 

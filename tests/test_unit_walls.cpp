@@ -1,5 +1,5 @@
-// The wall neighbour list's test (kernels/walls.h, wall_within_reach) against the exact contact
-// test (wall_distance and overlap): the list (kernels/wall_list.h) holds only the walls this test
+// The wall neighbour list's test (kernels/core/walls.h, wall_within_reach) against the exact contact
+// test (wall_distance and overlap): the list (kernels/neighbor/wall_list.h) holds only the walls this test
 // keeps, so it must never drop a wall that a sphere touches after moving by up to the margin,
 // also within a few ulps of touching; and it must drop the grains well inside a cylinder (else
 // the list saves nothing). Reference: the exact test.
@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <random>
 
-#include "kernels/walls.h"
+#include "kernels/core/walls.h"
 
 namespace odem {
 namespace {

@@ -13,9 +13,9 @@
 #include <cstdint>
 #include <string>
 
-#include "host/case_file.h"
-#include "host/errors.h"
-#include "host/timestep_check.h"
+#include "host/scene/case_file.h"
+#include "host/common/errors.h"
+#include "host/engine/timestep_check.h"
 
 namespace {
 

@@ -1,0 +1,498 @@
+#include "host/run/run_driver.h"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <cstdio>
+#include <ctime>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "host/scene/agglomerate.h"
+#include "host/common/atomic_file.h"
+#include "host/analysis/crater_analysis.h"
+#include "host/engine/device_info.h"
+#include "host/common/errors.h"
+#include "host/io/run_output.h"
+#include "host/engine/simulation.h"
+#include "host/engine/timestep_check.h"
+
+namespace odem {
+
+namespace {
+
+// Where the kernels ran, for summary.json.
+nlohmann::json execution_json(const ExecutionPlace& p) {
+  return {{"where", p.on_host ? "host" : "device"},
+          {"device", p.on_host ? nlohmann::json(nullptr) : nlohmann::json(p.device)},
+          {"name", p.name},
+          {"devices_seen", p.devices_seen},
+          {"chosen_by", p.chosen_by},
+          {"plugin", p.plugin.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.plugin)}};
+}
+
+// Steps between events given a period in simulated seconds (0 = never).
+long period_in_steps(double period, double dt) {
+  if (period <= 0.0) return 0;
+  const double steps = period / dt;
+  if (steps >= 9e18) return std::numeric_limits<long>::max();  // never, within any run
+  return std::max(1L, std::lround(steps));
+}
+
+class ProgressLine {
+ public:
+  ProgressLine(bool enabled, double every_seconds, long first_step, long total_steps,
+               std::size_t particles)
+      : enabled_(enabled && isatty(STDERR_FILENO)), every_(every_seconds), first_(first_step),
+        total_(total_steps), particles_(particles), start_(omp_get_wtime()), last_(start_) {}
+  void update(long step, double time) {
+    if (!enabled_) return;
+    const double now = omp_get_wtime();
+    if (now - last_ < every_ && step < total_) return;
+    last_ = now;
+    const double elapsed = now - start_;
+    const long made = step - first_;  // by this process (a resumed run started at first_)
+    const double rate = elapsed > 0 ? made * static_cast<double>(particles_) / elapsed : 0.0;
+    const double eta = made > 0 ? elapsed * (total_ - step) / made : 0.0;
+    std::fprintf(stderr, "\rstep %ld/%ld  t = %.4e s  %.3e particle-steps/s  ETA %.0f s   ",
+                 step, total_, time, rate, eta);
+    if (step >= total_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  double every_;
+  long first_, total_;
+  std::size_t particles_;
+  double start_, last_;
+};
+
+nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+// What was dropped, for the campaign tables: speed, h = V^2 / (2 g), K_w/K_v, bond strength.
+nlohmann::json impact_json(const SimulationConfig& c) {
+  nlohmann::json j = nlohmann::json::object();
+  if (c.agglomerates.empty()) return j;
+  const AgglomerateReport& a = c.agglomerates.front();
+  const double speed = std::sqrt(2.0 * a.translational_energy / a.mass);
+  const double g = norm(c.gravity);
+  j["speed"] = speed;
+  if (g > 0) j["drop_height"] = speed * speed / (2.0 * g);
+  j["spin_energy_ratio"] = a.translational_energy > 0 ? a.rotational_energy / a.translational_energy : 0.0;
+  j["angular_velocity"] = vec_json(a.angular_velocity);
+  j["tensile_strength"] = c.bond_model.tensile_strength;
+  j["shear_strength"] = c.bond_model.shear_strength;
+  return j;
+}
+
+// [analysis]: crater metrics of the final state into summary["crater"] and <dir>/crater/.
+void analyse(const SimulationConfig& c, const ParticleState& before, const ParticleState& after,
+             const BondState& bonds, nlohmann::json& summary, bool quiet) {
+  CraterAnalysisSpec spec;
+  spec.center = c.analysis.center;
+  spec.container_radius = c.analysis.container_radius;
+  spec.bottom_height = c.analysis.bottom_height;
+  spec.surface_z = std::isnan(c.analysis.surface_z) ? free_surface_height(before, spec)
+                                                    : c.analysis.surface_z;
+  const CraterMetrics m = analyse_crater(after, bonds, spec, &before);
+  write_crater_outputs(c.output.dir + "/crater", m, topography(after, spec, true),
+                       topography(after, spec, false));
+  summary["crater"] = to_json(m);
+  if (!quiet)
+    std::fprintf(stderr,
+                 "odem: crater: D_c = %.4g m (%s), depth %.3g m, rim %.3g m, penetration %.3g m, "
+                 "broken bonds %.1f %%, %lld fragments\n",
+                 m.diameter, m.diameter_method.c_str(), m.depth, m.rim_height, m.penetration_depth,
+                 m.broken_bond_percent, static_cast<long long>(m.fragment_count));
+}
+
+// [analysis] figures: host/python/crater_figures.py through Debian's /usr/bin/python3.
+void draw_figures(const std::string& dir, bool quiet) {
+  const std::string script = std::string(ODEM_SOURCE_DIR) + "/host/python/crater_figures.py";
+  const std::string command = "/usr/bin/python3 '" + script + "' '" + dir + "' --out '" + dir +
+                              "'" + (quiet ? " > /dev/null" : "");
+  if (std::system(command.c_str()) != 0)
+    throw OutputError("the figures could not be drawn (" + command +
+                      "); they need Debian's python3-matplotlib, python3-numpy and python3-h5py "
+                      "(bash tests/setup.sh installs them); every other output is written");
+}
+
+// The end of a run's outputs: the crater analysis of the final snapshot (when asked), the
+// summary, the figures (when asked).
+void finish_outputs(const SimulationConfig& c, const ParticleState& before,
+                    const std::string& final_snapshot, nlohmann::json& summary, bool quiet) {
+  if (c.analysis.crater)
+    analyse(c, before, read_snapshot(final_snapshot), read_snapshot_bonds(final_snapshot), summary,
+            quiet);
+  write_summary(c.output.dir + "/summary.json", summary);
+  if (c.analysis.figures) draw_figures(c.output.dir, quiet);
+}
+
+// A guard stopped the run: the state at that step as failure_checkpoint.h5 (the format of
+// checkpoint.h5, which stays the last good one) and what tripped as failure.json, both written
+// atomically. A failure to write them is reported, and the guard's exit code stays.
+void write_failure_report(const Simulation& sim, const GuardError& e, const std::string& dir) {
+  const GuardReport& r = e.report;
+  nlohmann::json particles = nlohmann::json::array();
+  for (const GuardParticle& p : r.particles)
+    particles.push_back({{"id", p.id},
+                         {"position", vec_json(p.position)},
+                         {"velocity", vec_json(p.velocity)},
+                         {"radius", p.radius}});
+  nlohmann::json report = {{"guard", r.guard},     {"step", r.step},
+                           {"time", r.time},       {"quantity", r.quantity},
+                           {"value", r.value},     {"limit", r.limit},
+                           {"particles", particles}, {"message", e.what()},
+                           {"checkpoint", "failure_checkpoint.h5"}};
+  if (!r.wall.empty()) report["wall"] = r.wall;
+  try {
+    sim.save_checkpoint(dir + "/failure_checkpoint.h5");
+    write_file_atomically(dir + "/failure.json", report.dump(2) + "\n");
+  } catch (const OutputError& o) {
+    std::fprintf(stderr, "odem: the failure report could not be written: %s\n", o.what());
+  }
+}
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void remember_signal(int s) { g_signal = s; }
+
+// Catches SIGINT and SIGTERM while a run is stepping (restores the previous handlers after).
+class SignalGuard {
+ public:
+  SignalGuard() {
+    g_signal = 0;
+    old_int_ = std::signal(SIGINT, remember_signal);
+    old_term_ = std::signal(SIGTERM, remember_signal);
+  }
+  ~SignalGuard() {
+    std::signal(SIGINT, old_int_);
+    std::signal(SIGTERM, old_term_);
+  }
+  int caught() const { return g_signal; }
+
+ private:
+  void (*old_int_)(int);
+  void (*old_term_)(int);
+};
+
+// CPU time of the process, all threads (s): with one thread the cost of a run even when other
+// jobs share the cores (perf/dt_sweep.py --cost cpu).
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// The time-step check's limits (timestep_check.h) as the run used them; an absent limit (no
+// impacts, no bonds) is null.
+nlohmann::json time_step_json(const SimulationConfig& config) {
+  const TimeStepLimits l = compute_time_step_limits(config);
+  auto limit = [](double t) { return std::isfinite(t) ? nlohmann::json(t) : nlohmann::json(nullptr); };
+  return {{"dt", config.dt},
+          {"rayleigh_time", limit(l.rayleigh_time)},
+          {"hertz_time", limit(l.hertz_time)},
+          {"bond_time", limit(l.bond_time)},
+          {"dt_max_recommended", limit(l.dt_max_recommended)},
+          {"limiting", l.limiting},
+          {"dt_over_recommended", limit(config.dt / l.dt_max_recommended)}};
+}
+
+// The stepping time of this process and of the run's earlier ones (RunHistory, kept by
+// checkpoints): what a checkpoint records, and the throughput summary.json reports.
+class SegmentClock {
+ public:
+  explicit SegmentClock(const Simulation& sim)
+      : first_step_(sim.step()), known_(sim.run_history() != nullptr) {
+    if (known_) before_ = *sim.run_history();
+  }
+  void add(double wall_seconds, double cpu_seconds) {
+    wall_ += wall_seconds;
+    cpu_ += cpu_seconds;
+  }
+  double wall_seconds() const { return wall_; }
+  double cpu_seconds() const { return cpu_; }
+  long first_step() const { return first_step_; }
+  // Records the earlier processes and this one in the next checkpoint of `sim` (nothing when a
+  // checkpoint without the record was resumed: its earlier time is unknown).
+  void record(Simulation& sim) const {
+    if (known_) sim.set_run_history({before_.wall_seconds + wall_, before_.cpu_seconds + cpu_,
+                                     before_.segments + 1});
+  }
+  // summary.json: this process's steps and rate, and those of all segments (null if unknown).
+  void summarise(nlohmann::json& summary, long step, double particles) const {
+    const long made = step - first_step_;
+    summary["resumed_from_step"] = first_step_ > 0 ? nlohmann::json(first_step_) : nlohmann::json(nullptr);
+    summary["steps_this_process"] = made;
+    summary["wall_seconds"] = wall_;
+    summary["cpu_seconds"] = cpu_;
+    summary["particle_steps_per_second"] = wall_ > 0 ? particles * made / wall_ : 0.0;
+    if (!known_) {
+      summary["all_segments"] = nullptr;
+      return;
+    }
+    const double wall = before_.wall_seconds + wall_;
+    summary["all_segments"] = {{"segments", before_.segments + 1},
+                               {"steps", step},
+                               {"wall_seconds", wall},
+                               {"cpu_seconds", before_.cpu_seconds + cpu_},
+                               {"particle_steps_per_second", wall > 0 ? particles * step / wall : 0.0}};
+  }
+
+ private:
+  long first_step_;
+  bool known_;
+  RunHistory before_;
+  double wall_ = 0.0, cpu_ = 0.0;
+};
+
+}  // namespace
+
+nlohmann::json analyse_run(const SimulationConfig& config, bool quiet) {
+  const std::string& dir = config.output.dir;
+  if (!config.analysis.crater)
+    throw InputError(config.case_file + ": odem analyse needs [analysis] crater = true");
+  const std::string summary_path = dir + "/summary.json";
+  if (!std::filesystem::exists(summary_path))
+    throw InputError(dir + ": no summary.json: not a finished run (odem run the case first)");
+  std::string last;  // snapshot names are zero-padded: the last by name is the last in time
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("snapshot_", 0) == 0 && e.path().extension() == ".h5" && name > last) last = name;
+  }
+  const std::string first = SnapshotSeries::file_name(0);
+  if (last.empty() || !std::filesystem::exists(dir + "/" + first))
+    throw InputError(dir + ": needs the snapshots of the run (" + first + " and the final one)");
+  nlohmann::json summary;
+  try {
+    std::ifstream in(summary_path);
+    summary = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(summary_path + ": not valid JSON (" + e.what() + ")");
+  }
+  finish_outputs(config, read_snapshot(dir + "/" + first), dir + "/" + last, summary, quiet);
+  return summary;
+}
+
+std::string build_info() {
+  std::ostringstream s;
+  s << "odem " << ODEM_VERSION << "\n";
+  s << "offload: " << ODEM_OFFLOAD_NAME << "\n";
+#if defined(__clang__)
+  s << "compiler: clang " << __clang_major__ << "." << __clang_minor__ << "\n";
+#elif defined(__GNUC__)
+  s << "compiler: gcc " << __GNUC__ << "." << __GNUC_MINOR__ << "\n";
+#endif
+  s << "OpenMP: " << _OPENMP << ", host threads: " << omp_get_max_threads() << "\n";
+  s << offload_report();
+  return s.str();
+}
+
+RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
+  for (const std::string& w : check_time_step(config)) {
+    if (config.strict) throw InputError(w + " (strict mode)");
+    if (!options.quiet) std::fprintf(stderr, "odem: warning: %s\n", w.c_str());
+  }
+  // From here on SIGINT/SIGTERM end the run cleanly: one during the set-up is acted on at the
+  // first chunk of steps (checkpoint, exit 130).
+  const SignalGuard signals;
+  const std::string& dir = config.output.dir;
+  ensure_directory(dir);
+  for (const char* stale : {"failure.json", "failure_checkpoint.h5"})  // from an earlier attempt
+    std::filesystem::remove(dir + "/" + stale);
+  remove_stale_temporaries(dir);  // half-written files of a run that was killed
+  if (!options.quiet)
+    for (const AgglomerateReport& a : config.agglomerates)
+      std::fprintf(stderr, "%s", describe_agglomerate(a).c_str());
+
+  const double setup_start = omp_get_wtime();
+  Simulation sim(config);
+  const std::string checkpoint = dir + "/checkpoint.h5";
+  const bool resuming = options.resume && std::filesystem::exists(checkpoint);
+  if (resuming) {
+    sim.load_checkpoint(checkpoint);
+    if (!options.quiet)
+      std::fprintf(stderr, "odem: resuming from %s at step %ld\n", checkpoint.c_str(), sim.step());
+  } else if (options.resume && !options.quiet) {
+    std::fprintf(stderr, "odem: --resume: no checkpoint (%s): the run starts from step 0\n",
+                 checkpoint.c_str());
+  }
+  const long resume_step = resuming ? sim.step() : -1;
+  // The bed before impact, for the crater analysis (the first snapshot when resuming).
+  const ParticleState before =
+      !config.analysis.crater ? ParticleState{}
+      : resuming             ? read_snapshot(dir + "/" + SnapshotSeries::file_name(0))
+                             : sim.download();
+  const double setup_seconds = omp_get_wtime() - setup_start;
+
+  const long total = config.total_steps();
+  const long snapshot_period = period_in_steps(config.output.snapshot_every, config.dt);
+  const long track_period = config.output.track_every;
+  const long checkpoint_period = period_in_steps(config.output.checkpoint_every, config.dt);
+  const double checkpoint_wall = config.output.checkpoint_wall_interval;
+  SnapshotSeries snapshots(dir);
+  if (resuming) snapshots.adopt_existing(resume_step, config.dt);
+  SeriesWriter series(dir, resume_step);
+  std::unique_ptr<TimeseriesWriter> timeseries;
+  if (!config.output.track.empty())
+    timeseries = std::make_unique<TimeseriesWriter>(dir, resume_step);
+  const double bonds_total = static_cast<double>(sim.bond_count());
+
+  auto write_snapshot_now = [&]() {
+    const BondState bonds = sim.download_bonds();
+    return snapshots.write(sim.download(), sim.time(), sim.step(), &bonds).file;
+  };
+  // The early stop of [simulation] stop_kinetic_energy: the system has come to rest.
+  auto at_rest = [&]() {
+    return config.stop_kinetic_energy > 0.0 && sim.time() >= config.stop_after &&
+           sim.kinetic_energy().total_kinetic() < config.stop_kinetic_energy;
+  };
+  auto write_events = [&](long step) {
+    if (step % track_period == 0) {
+      const EnergyReport e = sim.kinetic_energy();
+      const double broken = static_cast<double>(sim.counters().broken_bonds);
+      series.append(step, {sim.time(), e.translational, e.rotational,
+                           static_cast<double>(sim.contact_count()),
+                           static_cast<double>(sim.wall_contact_count()), broken,
+                           bonds_total > 0 ? 100.0 * broken / bonds_total : 0.0});
+      if (timeseries) timeseries->append(step, sim.time(), sim.download(config.output.track));
+    }
+    if (snapshot_period > 0 && step % snapshot_period == 0 && step < total) write_snapshot_now();
+  };
+
+  ProgressLine progress(!options.quiet, config.output.progress_every, sim.step(), total,
+                        config.particles.size());
+  SegmentClock clock(sim);
+  auto save_checkpoint = [&]() {
+    clock.record(sim);
+    sim.save_checkpoint(checkpoint);
+  };
+  double last_checkpoint = omp_get_wtime();
+  bool warned_removal = !sim.removed().empty();  // a resumed run warned before
+  if (!resuming) {
+    write_events(0);
+    // The crater analysis of a resumed run needs the bed before impact: snapshot 0.
+    if (config.analysis.crater && snapshot_period == 0) write_snapshot_now();
+  }
+  while (sim.step() < total) {
+    long next = total;
+    if (checkpoint_period > 0)
+      next = std::min(next, (sim.step() / checkpoint_period + 1) * checkpoint_period);
+    if (snapshot_period > 0) next = std::min(next, (sim.step() / snapshot_period + 1) * snapshot_period);
+    next = std::min(next, (sim.step() / track_period + 1) * track_period);
+    const long chunk = std::min(next - sim.step(), 1000L);
+    const double t0 = omp_get_wtime(), cpu0 = process_cpu_seconds();
+    try {
+      sim.advance(chunk);
+    } catch (const GuardError& e) {
+      clock.record(sim);
+      write_failure_report(sim, e, dir);
+      throw;
+    }
+    clock.add(omp_get_wtime() - t0, process_cpu_seconds() - cpu0);
+    if (!warned_removal && !sim.removed().empty()) {
+      warned_removal = true;
+      if (!options.quiet)
+        std::fprintf(stderr,
+                     "odem: warning: step %lld: particle %lld left the domain and was removed "
+                     "(simulation.outside_domain = \"delete\"); summary.json counts the removed "
+                     "particles\n",
+                     static_cast<long long>(sim.removed().front().step),
+                     static_cast<long long>(sim.removed().front().id));
+    }
+    write_events(sim.step());
+    progress.update(sim.step(), sim.time());
+    if (sim.step() % track_period == 0 && at_rest()) break;
+    if (signals.caught()) {
+      save_checkpoint();
+      series.flush();
+      throw Interrupted("interrupted by signal " + std::to_string(signals.caught()) +
+                        " at step " + std::to_string(sim.step()) + "; checkpoint written to " +
+                        checkpoint + " (continue with --resume)");
+    }
+    // By simulated time (output.checkpoint_every) and by wall-clock time, so that a hard kill
+    // loses at most output.checkpoint_wall_interval of work.
+    const bool periodic = checkpoint_period > 0 && sim.step() % checkpoint_period == 0;
+    const bool by_wall = checkpoint_wall > 0 && omp_get_wtime() - last_checkpoint >= checkpoint_wall;
+    if ((periodic || by_wall) && sim.step() < total) {
+      save_checkpoint();
+      last_checkpoint = omp_get_wtime();
+    }
+  }
+  const std::string final_snapshot = write_snapshot_now();
+  series.flush();
+  if (timeseries) timeseries->flush();
+
+  const EnergyReport ke = sim.kinetic_energy();
+  const RunCounters& k = sim.counters();
+  const double n = static_cast<double>(config.particles.size());
+  nlohmann::json bytes_by_part = nlohmann::json::object();
+  for (const auto& [part, bytes] : sim.device_bytes_by_part()) bytes_by_part[part] = bytes / n;
+  const ExecutionPlace place = execution_place();
+  nlohmann::json summary = {
+      {"case", config.case_name},
+      {"case_file", config.case_file},
+      {"odem_version", ODEM_VERSION},
+      {"offload", ODEM_OFFLOAD_NAME},
+      {"device", describe(place)},
+      {"execution", execution_json(place)},
+      {"threads", omp_get_max_threads()},
+      {"steps", sim.step()},
+      {"dt", config.dt},
+      {"simulated_time", sim.time()},
+      {"setup_seconds", setup_seconds},
+      {"phase_seconds",
+       {{"neighbour_build", k.build_seconds},
+        {"integration", k.integrate_seconds},
+        {"pair_forces", k.force_seconds},
+        {"bonds", k.bond_seconds},
+        {"walls_gravity_kick", k.assemble_seconds}}},
+      {"kinetic_energy", {{"translational", ke.translational}, {"rotational", ke.rotational},
+                          {"total", ke.total_kinetic()}}},
+      {"counts",
+       {{"particles", config.particles.size()},
+        {"removed_particles", sim.removed().size()},
+        {"contacts", sim.contact_count()},
+        {"wall_contacts", sim.wall_contact_count()},
+        {"neighbour_pairs", k.pairs},
+        {"direct_partner_sums", k.direct_sums},
+        {"neighbour_rebuilds", k.rebuilds},
+        {"contact_pool_growths", k.pool_growths},
+        {"bonds", sim.bond_count()},
+        {"broken_bonds", k.broken_bonds}}},
+      {"broken_bonds_percent", bonds_total > 0 ? 100.0 * k.broken_bonds / bonds_total : 0.0},
+      {"device_bytes_per_particle", sim.device_bytes() / n},
+      {"device_bytes_per_particle_by_part", bytes_by_part},
+      {"gravity", vec_json(config.gravity)},
+      {"snapshots", snapshots.snapshots().size()},
+  };
+  for (const AgglomerateReport& a : config.agglomerates)
+    summary["agglomerates"].push_back({{"first_id", a.first_id},
+                                       {"grains", a.grains},
+                                       {"bonds", a.bonds},
+                                       {"coordination_number", a.coordination_number},
+                                       {"packing_fraction", a.packing_fraction},
+                                       {"mass", a.mass},
+                                       {"center_of_mass", vec_json(a.center_of_mass)},
+                                       {"angular_velocity", vec_json(a.angular_velocity)},
+                                       {"translational_energy", a.translational_energy},
+                                       {"rotational_energy", a.rotational_energy},
+                                       {"components", a.components}});
+  clock.summarise(summary, sim.step(), n);
+  summary["time_step"] = time_step_json(config);
+  summary["stopped_at_rest"] = sim.step() < total;
+  summary["impact"] = impact_json(config);
+  finish_outputs(config, before, dir + "/" + final_snapshot, summary, options.quiet);
+  if (!options.quiet)
+    std::fprintf(stderr, "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s\n",
+                 sim.step() - clock.first_step(), config.particles.size(), clock.wall_seconds(),
+                 summary["particle_steps_per_second"].get<double>(), dir.c_str());
+  return {dir + "/" + final_snapshot, summary};
+}
+
+}  // namespace odem

@@ -1,0 +1,454 @@
+// Particle-particle contact forces over the half neighbour list.
+//
+// For every owner i and listed partner j in contact (centre distance below r_i + r_j):
+//   n = (x_i - x_j)/|x_i - x_j|, overlap d = r_i + r_j - |x_i - x_j|,
+//   R* = r_i r_j/(r_i + r_j), m* = m_i m_j/(m_i + m_j),
+//   lever arms c_i = r_i - d/2, c_j = r_j - d/2 (centre to contact point),
+//   contact-point relative velocity v = v_i - v_j - (c_i w_i + c_j w_j) x n,
+//   force on i F = F_n n + F_t (kernels/contact/hertz_mindlin.h), on j -F,
+//   torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r (kernels/contact/rolling_resistance.h).
+// The owner's share goes straight into its force/torque; the partner's share is written at the
+// slot's place in the reverse list (near slots) or at its contact (far slots that claimed one,
+// kernels/neighbor/neighbor_list.h) and summed per particle in kernels/loops/force_assembly.h; a slot not in
+// contact holds a zero share there. The CPU kernel adds a near slot's partner share straight
+// into the partner's force instead, where one thread writes all of them (direct_sum). A far slot that starts to touch is only marked by the
+// kernel (it has no contact storage yet); the contacts are claimed after it
+// (NeighborList::claim_far_contacts) and start_far_contacts computes their forces. Templated on the rolling model so a
+// scene pays only for the model it uses, and on HasBonds: pairs joined by an intact bond get no
+// contact force (the bond carries them, kernels/loops/bonds.h); once it breaks they collide normally.
+//
+// Two loop structures over the same contact law (pair_contact_force), chosen per target:
+//   device builds  one thread per owner, its slots in turn (GPU threads hide the latency);
+//   CPU build      per block of owners, the touching near slots are first gathered into a small
+//                  batch, then the batch is computed in one `simd` loop (AVX lanes instead of a
+//                  chain of dependent square roots and divisions per contact, no branch on "in
+//                  contact"); then the block's far slots that hold a contact, batched the
+//                  same way.
+// Both sum each owner's forces in the same order (near slots, then far slots, each in slot
+// order): the results agree bitwise.
+#pragma once
+#include <cstdint>
+
+#include "kernels/loops/bonds.h"
+#include "kernels/contact/contact_params.h"
+#include "kernels/contact/hertz_mindlin.h"
+#include "kernels/neighbor/neighbor_list.h"
+#include "kernels/core/particles.h"
+#include "kernels/contact/rolling_resistance.h"
+
+namespace odem {
+
+// Partner's share of each pair force: a near slot s's at rev_pos[s], a far slot's at its contact;
+// zero while not in contact. touching[c] is 1 while contact c (kernels/neighbor/neighbor_list.h) touches.
+struct PartnerShareView {
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+  uint8_t* touching;
+};
+
+ODEM_DEVICE_BEGIN
+
+// Contact c stops touching: its history is forgotten and its partner share (at q) zeroed.
+inline void end_pair_contact(int c, int q, const PairHistoryView& h, const PartnerShareView& share) {
+  h.shear_x[c] = h.shear_y[c] = h.shear_z[c] = 0.0;
+  h.roll_x[c] = h.roll_y[c] = h.roll_z[c] = 0.0;
+  share.fx[q] = share.fy[q] = share.fz[q] = 0.0;
+  share.tx[q] = share.ty[q] = share.tz[q] = 0.0;
+}
+
+struct PairContactResult {
+  Vec3 f;    // force on i (j gets -f)
+  Vec3 t_i;  // torque on i
+  Vec3 t_j;  // torque on j
+};
+
+// The contact law of contact c (owner i, partner j, d = x_i - x_j, rsq = |d|^2 < (r_i + r_j)^2):
+// advances its springs and returns the force and torques. Always inlined: the CPU batch
+// loop vectorises only with the body in place.
+template <RollingModel Rolling>
+ODEM_ALWAYS_INLINE PairContactResult pair_contact_force(const ParticleView p, int i, int j,
+                                                        int c, Vec3 d, double rsq,
+                                                        const PairHistoryView h,
+                                                        const PairParams* params,
+                                                        int n_materials, double dt) {
+  const double ri = p.radius[i], rj = p.radius[j];
+  const double radsum = ri + rj;
+  const double dist = std::sqrt(rsq);
+  const Vec3 nrm = (1.0 / dist) * d;
+  const double overlap = radsum - dist;
+  const double r_eff = ri * rj / radsum;
+  const double inv_sum = p.inv_mass[i] + p.inv_mass[j];
+  const double m_eff = inv_sum > 0.0 ? 1.0 / inv_sum : 0.0;  // two fixed grains: no damping
+  const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
+  const Vec3 wi = load3(p.wx, p.wy, p.wz, i), wj = load3(p.wx, p.wy, p.wz, j);
+  const Vec3 v_rel = load3(p.vx, p.vy, p.vz, i) - load3(p.vx, p.vy, p.vz, j) -
+                     cross(ci * wi + cj * wj, nrm);
+  const PairParams& pp = params[p.material[i] * n_materials + p.material[j]];
+
+  Vec3 shear{h.shear_x[c], h.shear_y[c], h.shear_z[c]};
+  const HertzMindlinResult hm =
+      hertz_mindlin_force(nrm, overlap, v_rel, r_eff, m_eff, pp, dt, shear);
+  h.shear_x[c] = shear.x; h.shear_y[c] = shear.y; h.shear_z[c] = shear.z;
+
+  Vec3 roll{h.roll_x[c], h.roll_y[c], h.roll_z[c]};
+  const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi - wj, r_eff, hm.fn, hm.k_t,
+                                                      pp.rolling_friction, dt, roll);
+  if constexpr (Rolling == RollingModel::epsd2) {
+    h.roll_x[c] = roll.x; h.roll_y[c] = roll.y; h.roll_z[c] = roll.z;
+  }
+
+  const Vec3 n_x_ft = cross(nrm, hm.ft);
+  return {hm.fn * nrm + hm.ft, m_r - ci * n_x_ft, -cj * n_x_ft - m_r};
+}
+
+inline void store_partner_share(const PartnerShareView& share, int q, Vec3 f, Vec3 t_j) {
+  share.fx[q] = -f.x; share.fy[q] = -f.y; share.fz[q] = -f.z;
+  share.tx[q] = t_j.x; share.ty[q] = t_j.y; share.tz[q] = t_j.z;
+}
+
+struct ForceAndTorque {
+  Vec3 f, t;
+};
+
+// The near partner shares of particle j (its reverse list, in owner order) summed from zero
+// (if wanted, else zero): the order in which the CPU pair kernel sums them for the particles it
+// takes itself (direct_sum), so that both ways agree bitwise once the sum is added to the
+// force. `wanted` is a loop condition, not an `if` around the loop: GCC 12's nvptx compiler
+// crashes on that in the assembly.
+inline ForceAndTorque near_partner_shares(const NeighborView& nl, const PartnerShareView& share,
+                                          int j, bool wanted) {
+  ForceAndTorque s{{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
+  for (int k = nl.rev_start[j]; wanted && k < nl.rev_start[j + 1]; ++k) {  // 0 if not touching
+    s.f += Vec3{share.fx[k], share.fy[k], share.fz[k]};
+    s.t += Vec3{share.tx[k], share.ty[k], share.tz[k]};
+  }
+  return s;
+}
+
+// Far slot f of owner i starts to touch: marked for claim_far_contacts and start_far_contacts.
+inline void mark_far_contact(const NeighborView& nl, int f, int i) {
+  nl.far_contact[f] = kStartsContact;
+  nl.owns_far_contact[i] = 2;
+  ODEM_ATOMIC_UPDATE
+  nl.claims[f / kClaimChunk] += 1;
+}
+
+inline bool particles_overlap(const ParticleView& p, int i, int j) {
+  const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
+  return pair_overlaps(dot(d, d), p.radius[i] + p.radius[j]);
+}
+
+// Slot s (owner i, partner j) with contact c and share place q, one at a time: a contact that
+// goes on is advanced (pc: its force), one that just ended is cleared. Returns whether it touches.
+template <RollingModel Rolling, bool HasBonds>
+inline bool slot_contact(const ParticleView p, const PairHistoryView h,
+                         const PartnerShareView share, const PairParams* params, int n_materials,
+                         const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
+                         int i, int j, int s, int c, int q, PairContactResult& pc) {
+  const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
+  const double rsq = dot(d, d);
+  if (!pair_overlaps(rsq, p.radius[i] + p.radius[j]) ||
+      held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
+    if (share.touching[c]) {  // contact just ended
+      share.touching[c] = 0;
+      end_pair_contact(c, q, h, share);
+    }
+    return false;
+  }
+  pc = pair_contact_force<Rolling>(p, i, j, c, d, rsq, h, params, n_materials, dt);
+  store_partner_share(share, q, pc.f, pc.t_j);
+  share.touching[c] = 1;
+  return true;
+}
+
+ODEM_DEVICE_END
+
+#if !defined(ODEM_OFFLOAD_DEVICE)
+constexpr int kPairBlock = kOwnerBlock;  // owners per block (one thread's unit of work)
+constexpr int kPairBatch = 512;  // slots per window, touching slots per simd pass
+
+// CPU: touching slot s (owner i) of a batch; its owner's force and torque go to out[0..5][c]. A
+// near slot's contact is s, and its partner torque goes to out[6..8][c] (add_near_share after
+// the simd loop); a far slot's (Far) contact and share are at its contact. A function of its own
+// so that the simd loop calling it holds no local structs (GCC vectorises only then).
+template <RollingModel Rolling, bool Far>
+ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView nl,
+                                      const PairHistoryView h, const PartnerShareView share,
+                                      const PairParams* params, int n_materials, double dt, int s,
+                                      int i, int near, int c, double (*out)[kPairBatch]) {
+  const int j = nl.partner[s];
+  const int contact = Far ? nl.far_contact[s - near] : s;
+  const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
+  const PairContactResult pc =
+      pair_contact_force<Rolling>(p, i, j, contact, d, dot(d, d), h, params, n_materials, dt);
+  out[0][c] = pc.f.x; out[1][c] = pc.f.y; out[2][c] = pc.f.z;
+  out[3][c] = pc.t_i.x; out[4][c] = pc.t_i.y; out[5][c] = pc.t_i.z;
+  if constexpr (Far) {
+    store_partner_share(share, contact, pc.f, pc.t_j);
+  } else {
+    out[6][c] = pc.t_j.x; out[7][c] = pc.t_j.y; out[8][c] = pc.t_j.z;
+  }
+}
+
+// CPU: the partner's share of touching near slot s (force -out[0..2][c], torque out[6..8][c]):
+// added into the partner's force where the kernel sums its shares itself (direct_sum, from
+// zero, in owner order: kernels/neighbor/neighbor_list.h), else stored in the reverse list.
+ODEM_ALWAYS_INLINE void add_near_share(const ParticleView& p, const NeighborView& nl,
+                                       const PartnerShareView& share, int s,
+                                       const double (*out)[kPairBatch], int c) {
+  const int j = nl.partner[s];
+  if (nl.direct_sum[j]) {
+    p.fx[j] -= out[0][c]; p.fy[j] -= out[1][c]; p.fz[j] -= out[2][c];
+    p.tx[j] += out[6][c]; p.ty[j] += out[7][c]; p.tz[j] += out[8][c];
+  } else {
+    store_partner_share(share, nl.rev_pos[s], Vec3{out[0][c], out[1][c], out[2][c]},
+                        Vec3{out[6][c], out[7][c], out[8][c]});
+  }
+}
+
+// CPU: overlaps[k] = whether the pair of slot w0 + k (k < m, owners of the block from i0)
+// overlaps, in one simd loop.
+inline void window_overlaps(const ParticleView& p, const NeighborView& nl, int i0, int w0, int m,
+                            uint8_t* overlaps) {
+  const uint8_t* own = nl.owner_in_block;
+#pragma omp simd
+  for (int k = 0; k < m; ++k) {
+    const int a = i0 + own[w0 + k], b = nl.partner[w0 + k];
+    const double dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b], dz = p.z[a] - p.z[b];
+    overlaps[k] = pair_overlaps(dx * dx + dy * dy + dz * dz, p.radius[a] + p.radius[b]);
+  }
+}
+
+// CPU: the forces of a batch of touching slots (owners batch_owner) in one simd loop, then the
+// owners' shares added to acc (owners from i0) in slot order, and the near slots' partner
+// shares (add_near_share).
+template <RollingModel Rolling, bool Far>
+ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& nl,
+                                     const PairHistoryView& h, const PartnerShareView& share,
+                                     const PairParams* params, int n_materials, double dt,
+                                     const int32_t* batch, const int32_t* batch_owner, int count,
+                                     int near, int i0, double (*acc)[kPairBlock]) {
+  double out[9][kPairBatch];
+#pragma omp simd
+  for (int c = 0; c < count; ++c)
+    batch_contact<Rolling, Far>(p, nl, h, share, params, n_materials, dt, batch[c],
+                                batch_owner[c], near, c, out);
+  for (int c = 0; c < count; ++c) {
+    for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
+    if constexpr (!Far) add_near_share(p, nl, share, batch[c], out, c);
+  }
+}
+
+// CPU: opens the partner window of block i0 .. i1: the particles it reaches first, from
+// *fetched_to up to its highest partner (*fetched_to moves past them). Their partner state is
+// prefetched into L1, and the force and torque of those in this part (below part_end) are
+// zeroed: the near shares summed into them (add_near_share) start there. A thread's owners
+// come in storage order and their partners lie within about one layer of cells after them, so
+// this is the leading edge of the window: one stretch of storage per block. Without the
+// prefetch a particle's state is first read as someone's partner, 12 scattered misses that go
+// to memory once the bed is larger than the last-level cache (perf/RESULTS.md: the 200k bed's
+// pair kernel 1.2x faster; the 50k bed, which fits, unchanged).
+inline void open_partner_window(const ParticleView& p, const NeighborView& nl, int i0, int i1,
+                                int part_end, int* fetched_to) {
+  int hi = i1 - 1;
+  for (int s = nl.start[i0]; s < nl.start[i1]; ++s) hi = nl.partner[s] > hi ? nl.partner[s] : hi;
+  for (int s = nl.far_start[i0]; s < nl.far_start[i1]; ++s)
+    hi = nl.partner[s] > hi ? nl.partner[s] : hi;
+  const int from = *fetched_to > i0 ? *fetched_to : i0;
+  for (int k = from & ~7; k <= hi; k += 8) {  // 8 doubles a cache line
+    const double* fields[] = {p.x,  p.y,  p.z,  p.radius, p.vx,      p.vy,
+                              p.vz, p.wx, p.wy, p.wz,     p.inv_mass};
+    for (const double* a : fields) __builtin_prefetch(a + k, 0, 3);
+    if ((k & 15) == 0) __builtin_prefetch(p.material + k, 0, 3);  // 16 int32 a line
+    if ((k & 63) == 0) __builtin_prefetch(nl.direct_sum + k, 0, 3);
+  }
+  const int zero_to = hi + 1 < part_end ? hi + 1 : part_end;
+  for (int k = from; k < zero_to; ++k) {
+    p.fx[k] = p.fy[k] = p.fz[k] = 0.0;
+    p.tx[k] = p.ty[k] = p.tz[k] = 0.0;
+  }
+  *fetched_to = hi + 1 > from ? hi + 1 : from;
+}
+
+// CPU: the owners i0 .. i1 (one block), their near slots (a contiguous range for the block,
+// kernels/neighbor/neighbor_list.h) in windows of kPairBatch: (1) the overlap test of every slot of the
+// window in a simd loop, (2) the touching slots gathered in order (contacts that just ended
+// cleared), (3) their forces in a simd loop, (4) the owners' shares added in slot order; then
+// the far slots in windows the same way, where only slots with a contact enter the batch and a
+// slot that starts to touch is marked; last, each owner's force is its shares plus, where the
+// kernel sums them (direct_sum), its near partner shares. The step is bound by memory latency:
+// (2) prefetches the history of the window and the partner shares stored in the reverse list
+// (measured: pair kernel ~1.4x faster on the 50k bed), and the partners' state is fetched
+// ahead (open_partner_window). acc: the owners' sums, zero on entry and left zero (cleared as
+// they are read, not by a memset per block: 3 % of the kernel). Returns how many far slots it
+// marked.
+// Views by value: locals that the byte stores to `touching` cannot alias.
+template <RollingModel Rolling, bool HasBonds>
+long pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
+                          const PartnerShareView share, const PairParams* params, int n_materials,
+                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
+                          int i0, int i1, int part_end, int* fetched_to,
+                          double (*acc)[kPairBlock]) {
+  open_partner_window(p, nl, i0, i1, part_end, fetched_to);
+  int32_t batch[kPairBatch], batch_owner[kPairBatch];
+  uint8_t overlaps[kPairBatch];
+  const int end = nl.start[i1];
+  const uint8_t* own = nl.owner_in_block;  // the owner of slot s is i0 + own[s]
+  for (int w0 = nl.start[i0]; w0 < end; w0 += kPairBatch) {
+    const int m = end - w0 < kPairBatch ? end - w0 : kPairBatch;
+    window_overlaps(p, nl, i0, w0, m, overlaps);
+    int count = 0;
+    for (int k = 0; k < m; k += 8) {  // near slots mostly touch: all their history
+      const int s = w0 + k;
+      __builtin_prefetch(h.shear_x + s, 1); __builtin_prefetch(h.shear_y + s, 1);
+      __builtin_prefetch(h.shear_z + s, 1); __builtin_prefetch(h.roll_x + s, 1);
+      __builtin_prefetch(h.roll_y + s, 1); __builtin_prefetch(h.roll_z + s, 1);
+    }
+    for (int k = 0; k < m; ++k) {
+      const int s = w0 + k;
+      const uint8_t touch = overlaps[k] & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
+      if (share.touching[s] > touch) end_pair_contact(s, nl.rev_pos[s], h, share);  // just ended
+      share.touching[s] = touch;
+      if (touch && !nl.direct_sum[nl.partner[s]]) {
+        const int q = nl.rev_pos[s];
+        __builtin_prefetch(share.fx + q, 1); __builtin_prefetch(share.fy + q, 1);
+        __builtin_prefetch(share.fz + q, 1); __builtin_prefetch(share.tx + q, 1);
+        __builtin_prefetch(share.ty + q, 1); __builtin_prefetch(share.tz + q, 1);
+      }
+      batch[count] = s;  // kept only if touching
+      batch_owner[count] = i0 + own[s];
+      count += touch;
+    }
+    batch_forces<Rolling, false>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
+                                 count, 0, i0, acc);
+  }
+  // The far slots: those with a contact go into the batch (or end), a slot that starts to
+  // touch is marked.
+  const int near = nl.far_start[0], far_end = nl.far_start[i1];
+  long wanted = 0;
+  for (int w0 = nl.far_start[i0]; w0 < far_end; w0 += kPairBatch) {
+    const int m = far_end - w0 < kPairBatch ? far_end - w0 : kPairBatch;
+    window_overlaps(p, nl, i0, w0, m, overlaps);
+    int count = 0;
+    for (int k = 0; k < m; ++k) {
+      const int s = w0 + k, f = s - near, c = nl.far_contact[f];
+      const bool touch = overlaps[k] && !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
+      if (c >= 0) {
+        if (share.touching[c] > touch) end_pair_contact(c, c, h, share);  // just ended
+        share.touching[c] = touch;
+        batch[count] = s;  // kept only if touching
+        batch_owner[count] = i0 + own[s];
+        count += touch;
+      } else if (touch) {
+        mark_far_contact(nl, f, i0 + own[s]);
+        ++wanted;
+      }
+    }
+    batch_forces<Rolling, true>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
+                                count, near, i0, acc);
+  }
+  for (int k = i0; k < i1; ++k) {  // near partner shares + own = own + near partner shares
+    Vec3 f{acc[0][k - i0], acc[1][k - i0], acc[2][k - i0]};
+    Vec3 t{acc[3][k - i0], acc[4][k - i0], acc[5][k - i0]};
+    for (int a = 0; a < 6; ++a) acc[a][k - i0] = 0.0;
+    if (nl.direct_sum[k]) {
+      f = load3(p.fx, p.fy, p.fz, k) + f;
+      t = load3(p.tx, p.ty, p.tz, k) + t;
+    }
+    store3(p.fx, p.fy, p.fz, k, f);
+    store3(p.tx, p.ty, p.tz, k, t);
+  }
+  return wanted;
+}
+#endif
+
+// Returns how many far slots start to touch (marked kStartsContact, kernels/neighbor/neighbor_list.h).
+template <RollingModel Rolling, bool HasBonds>
+long compute_pair_forces(const ParticleView p, const NeighborView nl, const PairHistoryView h,
+                         const PartnerShareView share, const PairParams* params, int n_materials,
+                         const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt) {
+  const int n = p.n;
+  long wanted = 0;
+#if defined(ODEM_OFFLOAD_DEVICE)
+  ODEM_FOR_REDUCE(+ : wanted, p, nl, h, share, params, bond_of_slot, bond_broken)
+  for (int i = 0; i < n; ++i) {
+    const int near = nl.far_start[0];
+    Vec3 f_i{0.0, 0.0, 0.0}, t_i{0.0, 0.0, 0.0};
+    for (int r = 0; r < 2; ++r)
+      for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
+        const int c = contact_of_slot(nl, near, s);
+        if (c < 0) {  // a far slot without a contact: marked if it starts to touch
+          if (particles_overlap(p, i, nl.partner[s]) &&
+              !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
+            mark_far_contact(nl, s - near, i);
+            ++wanted;
+          }
+          continue;
+        }
+        PairContactResult pc;
+        if (!slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
+                                             bond_broken, dt, i, nl.partner[s], s, c,
+                                             r == 0 ? nl.rev_pos[s] : c, pc))
+          continue;
+        f_i += pc.f;
+        t_i += pc.t_i;
+      }
+    store3(p.fx, p.fy, p.fz, i, f_i);
+    store3(p.tx, p.ty, p.tz, i, t_i);
+  }
+#else
+  // The parts of direct_sum (kernels/neighbor/neighbor_list.h), each in block order by one thread.
+#pragma omp parallel reduction(+ : wanted)
+  for (int t = omp_get_thread_num(); t < nl.parts; t += omp_get_num_threads()) {
+    const int part_end = part_first_owner(n, nl.parts, t + 1);
+    int fetched_to = 0;  // this part's partner window has reached this storage index
+    double acc[6][kPairBlock] = {};
+    for (int i0 = part_first_owner(n, nl.parts, t); i0 < part_end; i0 += kPairBlock) {
+      const int i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
+      wanted += pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
+                                                        bond_of_slot, bond_broken, dt, i0, i1,
+                                                        part_end, &fetched_to, acc);
+    }
+  }
+#endif
+  return wanted;
+}
+
+// The contacts that far slots start at this step, after claim_far_contacts gave them storage
+// (contacts `first` on): their forces, added to the owner's in slot order, after the kernel's
+// and the owner's near partner shares (added here unless the kernel did, direct_sum; the
+// assembly then leaves them out: owns_far_contact 3).
+template <RollingModel Rolling, bool HasBonds>
+void start_far_contacts(const ParticleView p, const NeighborView nl, const PairHistoryView h,
+                        const PartnerShareView share, const PairParams* params, int n_materials,
+                        const int32_t* bond_of_slot, const uint8_t* bond_broken, int32_t first,
+                        long started, double dt) {
+  const int n = p.n;
+  ODEM_FOR_IF(started > NeighborList::kParallelClaims, p, nl, h, share, params, bond_of_slot,
+              bond_broken)
+  for (int i = 0; i < n; ++i) {
+    if (nl.owns_far_contact[i] != 2) continue;
+    nl.owns_far_contact[i] = 3;
+    const int near = nl.far_start[0];
+    Vec3 f_i = load3(p.fx, p.fy, p.fz, i), t_i = load3(p.tx, p.ty, p.tz, i);
+    const bool near_shares = !nl.direct_sum[i];
+    const ForceAndTorque s = near_partner_shares(nl, share, i, near_shares);
+    if (near_shares) {
+      f_i = f_i + s.f;
+      t_i = t_i + s.t;
+    }
+    for (int s = nl.far_start[i]; s < nl.far_start[i + 1]; ++s) {
+      const int c = nl.far_contact[s - near];
+      PairContactResult pc;
+      if (c < first || !slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials,
+                                                        bond_of_slot, bond_broken, dt, i,
+                                                        nl.partner[s], s, c, c, pc))
+        continue;
+      f_i += pc.f;
+      t_i += pc.t_i;
+    }
+    store3(p.fx, p.fy, p.fz, i, f_i);
+    store3(p.tx, p.ty, p.tz, i, t_i);
+  }
+}
+
+}  // namespace odem
