@@ -48,3 +48,9 @@ foreach(src ${ODEM_TEST_SOURCES})
   endif()
 endforeach()
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${test_properties})
+
+# The shape of the source tree (tests/check_layout.py, docs/ARCHITECTURE.md): the checker itself
+# on trees made for it.
+add_test(NAME Layout.CheckerFindsEachKindOfViolation
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_check_layout.py)
+set_tests_properties(Layout.CheckerFindsEachKindOfViolation PROPERTIES LABELS unit)
