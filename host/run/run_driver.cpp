@@ -293,14 +293,18 @@ std::string build_info() {
   return s.str();
 }
 
-RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
+namespace {
+
+// The time-step check's warnings (an error in strict mode).
+void warn_about_time_step(const SimulationConfig& config, const RunOptions& options) {
   for (const std::string& w : check_time_step(config)) {
     if (config.strict) throw InputError(w + " (strict mode)");
     if (!options.quiet) std::fprintf(stderr, "odem: warning: %s\n", w.c_str());
   }
-  // From here on SIGINT/SIGTERM end the run cleanly: one during the set-up is acted on at the
-  // first chunk of steps (checkpoint, exit 130).
-  const SignalGuard signals;
+}
+
+// The output folder, without what an earlier attempt left there.
+void prepare_output_dir(const SimulationConfig& config, const RunOptions& options) {
   const std::string& dir = config.output.dir;
   ensure_directory(dir);
   for (const char* stale : {"failure.json", "failure_checkpoint.h5"})  // from an earlier attempt
@@ -309,12 +313,23 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   if (!options.quiet)
     for (const AgglomerateReport& a : config.agglomerates)
       std::fprintf(stderr, "%s", describe_agglomerate(a).c_str());
+}
 
-  const double setup_start = omp_get_wtime();
-  Simulation sim(config);
+// How the run starts: from step 0, or from <dir>/checkpoint.h5 with --resume.
+struct RunStart {
+  bool resuming = false;
+  long resume_step = -1;   // the checkpoint's step, -1 from step 0
+  ParticleState before;    // the bed before impact, for the crater analysis (else empty)
+  double setup_seconds = 0;
+};
+
+RunStart start_or_resume(Simulation& sim, const SimulationConfig& config,
+                         const RunOptions& options, double setup_start) {
+  const std::string& dir = config.output.dir;
   const std::string checkpoint = dir + "/checkpoint.h5";
-  const bool resuming = options.resume && std::filesystem::exists(checkpoint);
-  if (resuming) {
+  RunStart start;
+  start.resuming = options.resume && std::filesystem::exists(checkpoint);
+  if (start.resuming) {
     sim.load_checkpoint(checkpoint);
     if (!options.quiet)
       std::fprintf(stderr, "odem: resuming from %s at step %ld\n", checkpoint.c_str(), sim.step());
@@ -322,115 +337,188 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
     std::fprintf(stderr, "odem: --resume: no checkpoint (%s): the run starts from step 0\n",
                  checkpoint.c_str());
   }
-  const long resume_step = resuming ? sim.step() : -1;
+  start.resume_step = start.resuming ? sim.step() : -1;
   // The bed before impact, for the crater analysis (the first snapshot when resuming).
-  const ParticleState before =
-      !config.analysis.crater ? ParticleState{}
-      : resuming             ? read_snapshot(dir + "/" + SnapshotSeries::file_name(0))
-                             : sim.download();
-  const double setup_seconds = omp_get_wtime() - setup_start;
+  start.before = !config.analysis.crater ? ParticleState{}
+                 : start.resuming        ? read_snapshot(dir + "/" + SnapshotSeries::file_name(0))
+                                         : sim.download();
+  start.setup_seconds = omp_get_wtime() - setup_start;
+  return start;
+}
 
-  const long total = config.total_steps();
-  const long snapshot_period = period_in_steps(config.output.snapshot_every, config.dt);
-  const long track_period = config.output.track_every;
-  const long checkpoint_period = period_in_steps(config.output.checkpoint_every, config.dt);
-  const double checkpoint_wall = config.output.checkpoint_wall_interval;
-  SnapshotSeries snapshots(dir);
-  if (resuming) snapshots.adopt_existing(resume_step, config.dt);
-  SeriesWriter series(dir, resume_step);
-  std::unique_ptr<TimeseriesWriter> timeseries;
-  if (!config.output.track.empty())
-    timeseries = std::make_unique<TimeseriesWriter>(dir, resume_step);
-  const double bonds_total = static_cast<double>(sim.bond_count());
-
-  auto write_snapshot_now = [&]() {
-    const BondState bonds = sim.download_bonds();
-    return snapshots.write(sim.download(), sim.time(), sim.step(), &bonds).file;
-  };
-  // The early stop of [simulation] stop_kinetic_energy: the system has come to rest.
-  auto at_rest = [&]() {
-    return config.stop_kinetic_energy > 0.0 && sim.time() >= config.stop_after &&
-           sim.kinetic_energy().total_kinetic() < config.stop_kinetic_energy;
-  };
-  auto write_events = [&](long step) {
-    if (step % track_period == 0) {
-      const EnergyReport e = sim.kinetic_energy();
-      const double broken = static_cast<double>(sim.counters().broken_bonds);
-      series.append(step, {sim.time(), e.translational, e.rotational,
-                           static_cast<double>(sim.contact_count()),
-                           static_cast<double>(sim.wall_contact_count()), broken,
-                           bonds_total > 0 ? 100.0 * broken / bonds_total : 0.0});
-      if (timeseries) timeseries->append(step, sim.time(), sim.download(config.output.track));
+// The stepping loop with its outputs: timeseries rows every track_every steps, snapshots and
+// checkpoints by simulated time, checkpoints by wall-clock time, the early stop at rest, and
+// a clean stop (checkpoint, Interrupted) on SIGINT / SIGTERM.
+class SteppingLoop {
+ public:
+  SteppingLoop(Simulation& sim, const SimulationConfig& config, const RunOptions& options,
+               const RunStart& start, const SignalGuard& signals)
+      : sim_(sim), config_(config), options_(options), signals_(signals),
+        dir_(config.output.dir), checkpoint_(dir_ + "/checkpoint.h5"),
+        total_(config.total_steps()),
+        snapshot_period_(period_in_steps(config.output.snapshot_every, config.dt)),
+        track_period_(config.output.track_every),
+        checkpoint_period_(period_in_steps(config.output.checkpoint_every, config.dt)),
+        checkpoint_wall_(config.output.checkpoint_wall_interval),
+        snapshots_(snapshot_series(dir_, start, config.dt)),
+        series_(dir_, start.resume_step), bonds_total_(static_cast<double>(sim.bond_count())),
+        progress_(!options.quiet, config.output.progress_every, sim.step(), total_,
+                  config.particles.size()),
+        clock_(sim) {
+    if (!config.output.track.empty())
+      timeseries_ = std::make_unique<TimeseriesWriter>(dir_, start.resume_step);
+    if (!start.resuming) {
+      write_events(0);
+      // The crater analysis of a resumed run needs the bed before impact: snapshot 0.
+      if (config.analysis.crater && snapshot_period_ == 0) write_snapshot_now();
     }
-    if (snapshot_period > 0 && step % snapshot_period == 0 && step < total) write_snapshot_now();
-  };
-
-  ProgressLine progress(!options.quiet, config.output.progress_every, sim.step(), total,
-                        config.particles.size());
-  SegmentClock clock(sim);
-  auto save_checkpoint = [&]() {
-    clock.record(sim);
-    sim.save_checkpoint(checkpoint);
-  };
-  double last_checkpoint = omp_get_wtime();
-  bool warned_removal = !sim.removed().empty();  // a resumed run warned before
-  if (!resuming) {
-    write_events(0);
-    // The crater analysis of a resumed run needs the bed before impact: snapshot 0.
-    if (config.analysis.crater && snapshot_period == 0) write_snapshot_now();
   }
-  while (sim.step() < total) {
-    long next = total;
-    if (checkpoint_period > 0)
-      next = std::min(next, (sim.step() / checkpoint_period + 1) * checkpoint_period);
-    if (snapshot_period > 0) next = std::min(next, (sim.step() / snapshot_period + 1) * snapshot_period);
-    next = std::min(next, (sim.step() / track_period + 1) * track_period);
-    const long chunk = std::min(next - sim.step(), 1000L);
+
+  // Steps to the end (or to rest); returns the name of the final snapshot, written with the
+  // series flushed.
+  std::string run() {
+    while (sim_.step() < total_) {
+      advance_chunk();
+      write_events(sim_.step());
+      progress_.update(sim_.step(), sim_.time());
+      if (sim_.step() % track_period_ == 0 && at_rest()) break;
+      stop_if_signalled();
+      checkpoint_if_due();
+    }
+    const std::string final_snapshot = write_snapshot_now();
+    series_.flush();
+    if (timeseries_) timeseries_->flush();
+    return final_snapshot;
+  }
+
+  long total() const { return total_; }
+  double bonds_total() const { return bonds_total_; }
+  std::size_t snapshot_count() const { return snapshots_.snapshots().size(); }
+  const SegmentClock& clock() const { return clock_; }
+
+ private:
+  // The snapshots in `dir`, with those of an interrupted run when resuming.
+  static SnapshotSeries snapshot_series(const std::string& dir, const RunStart& start, double dt) {
+    SnapshotSeries series(dir);
+    if (start.resuming) series.adopt_existing(start.resume_step, dt);
+    return series;
+  }
+  std::string write_snapshot_now() {
+    const BondState bonds = sim_.download_bonds();
+    return snapshots_.write(sim_.download(), sim_.time(), sim_.step(), &bonds).file;
+  }
+  // The early stop of [simulation] stop_kinetic_energy: the system has come to rest.
+  bool at_rest() const {
+    return config_.stop_kinetic_energy > 0.0 && sim_.time() >= config_.stop_after &&
+           sim_.kinetic_energy().total_kinetic() < config_.stop_kinetic_energy;
+  }
+  void write_events(long step) {
+    if (step % track_period_ == 0) {
+      const EnergyReport e = sim_.kinetic_energy();
+      const double broken = static_cast<double>(sim_.counters().broken_bonds);
+      series_.append(step, {sim_.time(), e.translational, e.rotational,
+                            static_cast<double>(sim_.contact_count()),
+                            static_cast<double>(sim_.wall_contact_count()), broken,
+                            bonds_total_ > 0 ? 100.0 * broken / bonds_total_ : 0.0});
+      if (timeseries_) timeseries_->append(step, sim_.time(), sim_.download(config_.output.track));
+    }
+    if (snapshot_period_ > 0 && step % snapshot_period_ == 0 && step < total_) write_snapshot_now();
+  }
+  void save_checkpoint() {
+    clock_.record(sim_);
+    sim_.save_checkpoint(checkpoint_);
+  }
+  // Up to the next output event (at most 1000 steps); a guard's failure is reported first.
+  void advance_chunk() {
+    long next = total_;
+    if (checkpoint_period_ > 0)
+      next = std::min(next, (sim_.step() / checkpoint_period_ + 1) * checkpoint_period_);
+    if (snapshot_period_ > 0)
+      next = std::min(next, (sim_.step() / snapshot_period_ + 1) * snapshot_period_);
+    next = std::min(next, (sim_.step() / track_period_ + 1) * track_period_);
+    const long chunk = std::min(next - sim_.step(), 1000L);
     const double t0 = omp_get_wtime(), cpu0 = process_cpu_seconds();
     try {
-      sim.advance(chunk);
+      sim_.advance(chunk);
     } catch (const GuardError& e) {
-      clock.record(sim);
-      write_failure_report(sim, e, dir);
+      clock_.record(sim_);
+      write_failure_report(sim_, e, dir_);
       throw;
     }
-    clock.add(omp_get_wtime() - t0, process_cpu_seconds() - cpu0);
-    if (!warned_removal && !sim.removed().empty()) {
-      warned_removal = true;
-      if (!options.quiet)
-        std::fprintf(stderr,
-                     "odem: warning: step %lld: particle %lld left the domain and was removed "
-                     "(simulation.outside_domain = \"delete\"); summary.json counts the removed "
-                     "particles\n",
-                     static_cast<long long>(sim.removed().front().step),
-                     static_cast<long long>(sim.removed().front().id));
-    }
-    write_events(sim.step());
-    progress.update(sim.step(), sim.time());
-    if (sim.step() % track_period == 0 && at_rest()) break;
-    if (signals.caught()) {
+    clock_.add(omp_get_wtime() - t0, process_cpu_seconds() - cpu0);
+    warn_about_first_removal();
+  }
+  void warn_about_first_removal() {
+    if (warned_removal_ || sim_.removed().empty()) return;
+    warned_removal_ = true;
+    if (!options_.quiet)
+      std::fprintf(stderr,
+                   "odem: warning: step %lld: particle %lld left the domain and was removed "
+                   "(simulation.outside_domain = \"delete\"); summary.json counts the removed "
+                   "particles\n",
+                   static_cast<long long>(sim_.removed().front().step),
+                   static_cast<long long>(sim_.removed().front().id));
+  }
+  void stop_if_signalled() {
+    if (!signals_.caught()) return;
+    save_checkpoint();
+    series_.flush();
+    throw Interrupted("interrupted by signal " + std::to_string(signals_.caught()) +
+                      " at step " + std::to_string(sim_.step()) + "; checkpoint written to " +
+                      checkpoint_ + " (continue with --resume)");
+  }
+  // By simulated time (output.checkpoint_every) and by wall-clock time, so that a hard kill
+  // loses at most output.checkpoint_wall_interval of work.
+  void checkpoint_if_due() {
+    const bool periodic = checkpoint_period_ > 0 && sim_.step() % checkpoint_period_ == 0;
+    const bool by_wall = checkpoint_wall_ > 0 && omp_get_wtime() - last_checkpoint_ >= checkpoint_wall_;
+    if ((periodic || by_wall) && sim_.step() < total_) {
       save_checkpoint();
-      series.flush();
-      throw Interrupted("interrupted by signal " + std::to_string(signals.caught()) +
-                        " at step " + std::to_string(sim.step()) + "; checkpoint written to " +
-                        checkpoint + " (continue with --resume)");
-    }
-    // By simulated time (output.checkpoint_every) and by wall-clock time, so that a hard kill
-    // loses at most output.checkpoint_wall_interval of work.
-    const bool periodic = checkpoint_period > 0 && sim.step() % checkpoint_period == 0;
-    const bool by_wall = checkpoint_wall > 0 && omp_get_wtime() - last_checkpoint >= checkpoint_wall;
-    if ((periodic || by_wall) && sim.step() < total) {
-      save_checkpoint();
-      last_checkpoint = omp_get_wtime();
+      last_checkpoint_ = omp_get_wtime();
     }
   }
-  const std::string final_snapshot = write_snapshot_now();
-  series.flush();
-  if (timeseries) timeseries->flush();
 
+  Simulation& sim_;
+  const SimulationConfig& config_;
+  const RunOptions& options_;
+  const SignalGuard& signals_;
+  const std::string dir_, checkpoint_;
+  const long total_, snapshot_period_, track_period_, checkpoint_period_;
+  const double checkpoint_wall_;
+  SnapshotSeries snapshots_;
+  SeriesWriter series_;
+  std::unique_ptr<TimeseriesWriter> timeseries_;
+  const double bonds_total_;
+  ProgressLine progress_;
+  SegmentClock clock_;
+  double last_checkpoint_ = omp_get_wtime();
+  bool warned_removal_ = !sim_.removed().empty();  // a resumed run warned before
+};
+
+nlohmann::json agglomerates_json(const SimulationConfig& config) {
+  nlohmann::json list;
+  for (const AgglomerateReport& a : config.agglomerates)
+    list.push_back({{"first_id", a.first_id},
+                    {"grains", a.grains},
+                    {"bonds", a.bonds},
+                    {"coordination_number", a.coordination_number},
+                    {"packing_fraction", a.packing_fraction},
+                    {"mass", a.mass},
+                    {"center_of_mass", vec_json(a.center_of_mass)},
+                    {"angular_velocity", vec_json(a.angular_velocity)},
+                    {"translational_energy", a.translational_energy},
+                    {"rotational_energy", a.rotational_energy},
+                    {"components", a.components}});
+  return list;
+}
+
+// summary.json of a run that reached its end (before the crater analysis adds its section).
+nlohmann::json run_summary(const Simulation& sim, const SimulationConfig& config,
+                           const RunStart& start, const SteppingLoop& loop) {
   const EnergyReport ke = sim.kinetic_energy();
   const RunCounters& k = sim.counters();
   const double n = static_cast<double>(config.particles.size());
+  const double bonds_total = loop.bonds_total();
   nlohmann::json bytes_by_part = nlohmann::json::object();
   for (const auto& [part, bytes] : sim.device_bytes_by_part()) bytes_by_part[part] = bytes / n;
   const ExecutionPlace place = execution_place();
@@ -445,7 +533,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
       {"steps", sim.step()},
       {"dt", config.dt},
       {"simulated_time", sim.time()},
-      {"setup_seconds", setup_seconds},
+      {"setup_seconds", start.setup_seconds},
       {"phase_seconds",
        {{"neighbour_build", k.build_seconds},
         {"integration", k.integrate_seconds},
@@ -469,29 +557,38 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
       {"device_bytes_per_particle", sim.device_bytes() / n},
       {"device_bytes_per_particle_by_part", bytes_by_part},
       {"gravity", vec_json(config.gravity)},
-      {"snapshots", snapshots.snapshots().size()},
+      {"snapshots", loop.snapshot_count()},
   };
-  for (const AgglomerateReport& a : config.agglomerates)
-    summary["agglomerates"].push_back({{"first_id", a.first_id},
-                                       {"grains", a.grains},
-                                       {"bonds", a.bonds},
-                                       {"coordination_number", a.coordination_number},
-                                       {"packing_fraction", a.packing_fraction},
-                                       {"mass", a.mass},
-                                       {"center_of_mass", vec_json(a.center_of_mass)},
-                                       {"angular_velocity", vec_json(a.angular_velocity)},
-                                       {"translational_energy", a.translational_energy},
-                                       {"rotational_energy", a.rotational_energy},
-                                       {"components", a.components}});
-  clock.summarise(summary, sim.step(), n);
+  if (!config.agglomerates.empty()) summary["agglomerates"] = agglomerates_json(config);
+  loop.clock().summarise(summary, sim.step(), n);
   summary["time_step"] = time_step_json(config);
-  summary["stopped_at_rest"] = sim.step() < total;
+  summary["stopped_at_rest"] = sim.step() < loop.total();
   summary["impact"] = impact_json(config);
-  finish_outputs(config, before, dir + "/" + final_snapshot, summary, options.quiet);
+  return summary;
+}
+
+}  // namespace
+
+RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
+  warn_about_time_step(config, options);
+  // From here on SIGINT/SIGTERM end the run cleanly: one during the set-up is acted on at the
+  // first chunk of steps (checkpoint, exit 130).
+  const SignalGuard signals;
+  prepare_output_dir(config, options);
+  const double setup_start = omp_get_wtime();
+  Simulation sim(config);
+  const RunStart start = start_or_resume(sim, config, options, setup_start);
+  SteppingLoop loop(sim, config, options, start, signals);
+  const std::string final_snapshot = loop.run();
+
+  const std::string& dir = config.output.dir;
+  nlohmann::json summary = run_summary(sim, config, start, loop);
+  finish_outputs(config, start.before, dir + "/" + final_snapshot, summary, options.quiet);
   if (!options.quiet)
     std::fprintf(stderr, "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s\n",
-                 sim.step() - clock.first_step(), config.particles.size(), clock.wall_seconds(),
-                 summary["particle_steps_per_second"].get<double>(), dir.c_str());
+                 sim.step() - loop.clock().first_step(), config.particles.size(),
+                 loop.clock().wall_seconds(), summary["particle_steps_per_second"].get<double>(),
+                 dir.c_str());
   return {dir + "/" + final_snapshot, summary};
 }
 
