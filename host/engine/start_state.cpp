@@ -67,12 +67,33 @@ std::string vector_text(Vec3 v) {
 
 bool finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
-}  // namespace
+// The particles sorted into cubic cells of the largest diameter: a pair that overlaps lies in
+// one cell or in two neighbours. The cells are numbered densely over the particles' bounding box
+// when it has at most 4 cells a particle (a bed), else through a hash of the occupied cells (a
+// sparse scene). Counting sort by cell (ids ascending within a cell); positions and radii copied
+// in that order, so that a cell's particles lie together in memory.
+struct SortedCells {
+  std::vector<int64_t> coords;  // cell (i, j, k) of particle id, 3 per particle
+  int64_t extent[3] = {1, 1, 1};
+  bool dense = true;
+  CellTable table{0};
+  int64_t cells = 0;
+  std::vector<int64_t> start;   // cell c holds sorted entries start[c] .. start[c + 1] - 1
+  std::vector<int64_t> order;   // particle id of each sorted entry
+  std::vector<Vec3> x;          // position of each sorted entry
+  std::vector<double> r;        // radius of each sorted entry
 
-StartOverlaps find_start_overlaps(const ParticleSpec& p, double limit) {
-  StartOverlaps found;
+  // The number of cell (i, j, k), -1 when no particle can be in it.
+  int64_t find(int64_t i, int64_t j, int64_t k) const {
+    if (!dense) return table.find(cell_key(i, j, k));
+    if (i >= extent[0] || j >= extent[1] || k >= extent[2]) return -1;
+    return (k * extent[1] + j) * extent[0] + i;
+  }
+};
+
+SortedCells sort_into_cells(const ParticleSpec& p) {
+  SortedCells s;
   const std::size_t n = p.size();
-  if (n < 2) return found;
   double r_max = 0.0;
   Vec3 lo = p.position[0];
   for (std::size_t i = 0; i < n; ++i) {
@@ -80,80 +101,83 @@ StartOverlaps find_start_overlaps(const ParticleSpec& p, double limit) {
     lo = {std::min(lo.x, p.position[i].x), std::min(lo.y, p.position[i].y),
           std::min(lo.z, p.position[i].z)};
   }
-  // Cells of the largest diameter: a pair that overlaps lies in one cell or in two neighbours.
-  // Numbered densely over the particles' bounding box when it has at most 4 cells a particle (a
-  // bed), else through a hash of the occupied cells (a sparse scene).
   const double cell = 2.0 * r_max;
   auto index = [&](double x, double x0) {
     return std::min(kAxisCells - 2, static_cast<int64_t>((x - x0) / cell));
   };
-  std::vector<int64_t> coords(3 * n), cell_of(n);
-  int64_t extent[3] = {1, 1, 1};
+  s.coords.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
-    int64_t* c = &coords[3 * i];
+    int64_t* c = &s.coords[3 * i];
     c[0] = index(p.position[i].x, lo.x);
     c[1] = index(p.position[i].y, lo.y);
     c[2] = index(p.position[i].z, lo.z);
-    for (int a = 0; a < 3; ++a) extent[a] = std::max(extent[a], c[a] + 1);
+    for (int a = 0; a < 3; ++a) s.extent[a] = std::max(s.extent[a], c[a] + 1);
   }
-  const bool dense = static_cast<double>(extent[0]) * extent[1] * extent[2] <= 4.0 * n + 64;
-  CellTable table(dense ? 0 : n);
-  // The number of cell (i, j, k), -1 when no particle can be in it.
-  auto find = [&](int64_t i, int64_t j, int64_t k) -> int64_t {
-    if (!dense) return table.find(cell_key(i, j, k));
-    if (i >= extent[0] || j >= extent[1] || k >= extent[2]) return -1;
-    return (k * extent[1] + j) * extent[0] + i;
-  };
+  s.dense = static_cast<double>(s.extent[0]) * s.extent[1] * s.extent[2] <= 4.0 * n + 64;
+  if (!s.dense) s.table = CellTable(n);
+  std::vector<int64_t> cell_of(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const int64_t* c = &coords[3 * i];
-    cell_of[i] = dense ? find(c[0], c[1], c[2]) : table.insert(cell_key(c[0], c[1], c[2]));
+    const int64_t* c = &s.coords[3 * i];
+    cell_of[i] = s.dense ? s.find(c[0], c[1], c[2]) : s.table.insert(cell_key(c[0], c[1], c[2]));
   }
-  // Counting sort by cell (ids ascending within a cell); positions and radii copied in that
-  // order, so that a cell's particles lie together in memory.
-  const int64_t cells = dense ? extent[0] * extent[1] * extent[2] : table.count();
-  std::vector<int64_t> start(cells + 1, 0), order(n);
-  for (std::size_t i = 0; i < n; ++i) ++start[cell_of[i] + 1];
-  for (int64_t c = 0; c < cells; ++c) start[c + 1] += start[c];
-  std::vector<int64_t> fill(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<int64_t>(i);
-  std::vector<Vec3> x(n);
-  std::vector<double> r(n);
+  s.cells = s.dense ? s.extent[0] * s.extent[1] * s.extent[2] : s.table.count();
+  s.start.assign(s.cells + 1, 0);
+  s.order.resize(n);
+  for (std::size_t i = 0; i < n; ++i) ++s.start[cell_of[i] + 1];
+  for (int64_t c = 0; c < s.cells; ++c) s.start[c + 1] += s.start[c];
+  std::vector<int64_t> fill(s.start.begin(), s.start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) s.order[fill[cell_of[i]]++] = static_cast<int64_t>(i);
+  s.x.resize(n);
+  s.r.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    x[k] = p.position[order[k]];
-    r[k] = p.radius[order[k]];
+    s.x[k] = p.position[s.order[k]];
+    s.r[k] = p.radius[s.order[k]];
   }
-  auto compare = [&](int64_t k, int64_t m) {
-    const Vec3 d = x[m] - x[k];
-    const double contact = r[k] + r[m], d2 = dot(d, d);
-    if (d2 >= contact * contact) return;
-    const double distance = std::sqrt(d2);
-    const int64_t a = std::min(order[k], order[m]), b = std::max(order[k], order[m]);
-    const StartOverlap o{a, b, distance, (contact - distance) / std::min(r[k], r[m])};
-    if (d2 == 0.0 && (!found.coincident || a < found.coincident->a ||
-                      (a == found.coincident->a && b < found.coincident->b)))
-      found.coincident = o;
-    if (!found.largest || o.ratio > found.largest->ratio ||
-        (o.ratio == found.largest->ratio && (a < found.largest->a ||
-                                             (a == found.largest->a && b < found.largest->b))))
-      found.largest = o;
-    found.beyond_limit += o.ratio > limit;
-  };
+  return s;
+}
+
+// Sorted entries k and m: recorded in `found` when they overlap (the largest overlap and the
+// first coincident pair, ties to the lowest ids; the count beyond `limit`).
+void compare_pair(const SortedCells& s, int64_t k, int64_t m, double limit, StartOverlaps& found) {
+  const Vec3 d = s.x[m] - s.x[k];
+  const double contact = s.r[k] + s.r[m], d2 = dot(d, d);
+  if (d2 >= contact * contact) return;
+  const double distance = std::sqrt(d2);
+  const int64_t a = std::min(s.order[k], s.order[m]), b = std::max(s.order[k], s.order[m]);
+  const StartOverlap o{a, b, distance, (contact - distance) / std::min(s.r[k], s.r[m])};
+  if (d2 == 0.0 && (!found.coincident || a < found.coincident->a ||
+                    (a == found.coincident->a && b < found.coincident->b)))
+    found.coincident = o;
+  if (!found.largest || o.ratio > found.largest->ratio ||
+      (o.ratio == found.largest->ratio && (a < found.largest->a ||
+                                           (a == found.largest->a && b < found.largest->b))))
+    found.largest = o;
+  found.beyond_limit += o.ratio > limit;
+}
+
+}  // namespace
+
+StartOverlaps find_start_overlaps(const ParticleSpec& p, double limit) {
+  StartOverlaps found;
+  if (p.size() < 2) return found;
+  const SortedCells s = sort_into_cells(p);
   // Each cell with itself and with the 13 neighbours after it: every neighbouring pair of cells
   // once.
-  for (int64_t c = 0; c < cells; ++c) {
-    if (start[c] == start[c + 1]) continue;
-    const int64_t* at = &coords[3 * order[start[c]]];
-    for (int64_t k = start[c]; k < start[c + 1]; ++k)
-      for (int64_t m = k + 1; m < start[c + 1]; ++m) compare(k, m);
+  for (int64_t c = 0; c < s.cells; ++c) {
+    if (s.start[c] == s.start[c + 1]) continue;
+    const int64_t* at = &s.coords[3 * s.order[s.start[c]]];
+    for (int64_t k = s.start[c]; k < s.start[c + 1]; ++k)
+      for (int64_t m = k + 1; m < s.start[c + 1]; ++m) compare_pair(s, k, m, limit, found);
     for (int64_t dk = -1; dk <= 1; ++dk)
       for (int64_t dj = -1; dj <= 1; ++dj)
         for (int64_t di = -1; di <= 1; ++di) {
           const int64_t offset = (dk * 3 + dj) * 3 + di;  // -13 .. 13
           if (offset <= 0 || at[0] + di < 0 || at[1] + dj < 0 || at[2] + dk < 0) continue;
-          const int64_t other = find(at[0] + di, at[1] + dj, at[2] + dk);
+          const int64_t other = s.find(at[0] + di, at[1] + dj, at[2] + dk);
           if (other < 0) continue;
-          for (int64_t k = start[c]; k < start[c + 1]; ++k)
-            for (int64_t m = start[other]; m < start[other + 1]; ++m) compare(k, m);
+          for (int64_t k = s.start[c]; k < s.start[c + 1]; ++k)
+            for (int64_t m = s.start[other]; m < s.start[other + 1]; ++m)
+              compare_pair(s, k, m, limit, found);
         }
   }
   return found;
