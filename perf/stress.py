@@ -83,7 +83,7 @@ def floats(text):
     return [float(x) for x in text.split(",")]
 
 
-def main():
+def argument_parser():
     p = argparse.ArgumentParser(prog="perf/stress.py", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--odem", default=odem_runs.default_odem())
@@ -100,46 +100,43 @@ def main():
     p.add_argument("--out", type=Path, default=ROOT / "perf/results/stress")
     p.add_argument("--smoke", action="store_true",
                    help="tiny settings: factors 1,32, speeds 1.4,10, contrast 200, 0.3 ms")
-    args = p.parse_args()
-    if args.smoke:
-        args.factors, args.speeds, args.contrasts = [1, 32], [1.4, 10], [200]
-        args.end_time = args.end_time or 3e-4
-    case = tomllib.loads(Path(args.case).read_text())
-    bed_e = case["material"][0]["youngs_modulus"]
-    base_contrast = case["bond"]["youngs_modulus"] / bed_e
-    scenes = [(args.speeds[0], c) for c in args.contrasts]
-    scenes += [(v, base_contrast) for v in args.speeds[1:] if (v, base_contrast) not in scenes]
+    return p
 
-    shutil.rmtree(args.out / "runs", ignore_errors=True)
+
+def run_scene(args, speed, contrast, bed_e):
+    """The rows of one scene: every dt factor, with the strict-mode check of each."""
     rows = []
-    for speed, contrast in scenes:
-        sets = {"agglomerate.0.velocity": odem_runs.toml_vector([0, 0, -speed]),
-                "bond.youngs_modulus": repr(contrast * bed_e)}
-        if args.end_time:
-            sets["simulation.end_time"] = repr(args.end_time)
-        scene = f"v{speed:g}_c{contrast:g}"
-        runs = args.out / "runs" / scene
-        dt_max, limiting = odem_runs.dt_limit(args.odem, args.case, sets, runs / "probe")
-        print(f"{scene}: recommended dt <= {dt_max:.3g} s ({limiting})", flush=True)
-        for factor in args.factors:
-            dt = factor * dt_max
-            at = {**sets, "simulation.dt": repr(dt)}
-            strict = odem_runs.run(args.odem, args.case, runs / f"strict{factor:g}",
-                                   {**at, "simulation.steps": "1"}, strict=True)
-            r = odem_runs.run(args.odem, args.case, runs / f"dt{factor:g}", at)
-            finite = (odem_runs.finite_csv(r.out / "series.csv") and
-                      odem_runs.finite_csv(r.out / "timeseries.csv") and
-                      snapshots_finite(r.out) and summary_finite(r.out))
-            ke = energy_ratio(r.out) if (r.out / "series.csv").exists() else math.nan
-            verdict = judge(r.exit_code, finite, ke, args.energy_factor)
-            row = {"scene": scene, "speed": speed, "contrast": contrast, "dt_factor": factor,
-                   "dt": dt, "dt_max": dt_max, "warned": r.warned_dt(),
-                   "strict_exit": strict.exit_code, "exit": r.exit_code, "finite": finite,
-                   "ke_ratio": ke, "verdict": verdict, "check": prediction(factor, verdict),
-                   "message": r.guard_message() if r.exit_code else ""}
-            rows.append(row)
-            print(f"  dt {factor:g} x: exit {r.exit_code} {verdict} {row['message'][:100]}", flush=True)
+    sets = {"agglomerate.0.velocity": odem_runs.toml_vector([0, 0, -speed]),
+            "bond.youngs_modulus": repr(contrast * bed_e)}
+    if args.end_time:
+        sets["simulation.end_time"] = repr(args.end_time)
+    scene = f"v{speed:g}_c{contrast:g}"
+    runs = args.out / "runs" / scene
+    dt_max, limiting = odem_runs.dt_limit(args.odem, args.case, sets, runs / "probe")
+    print(f"{scene}: recommended dt <= {dt_max:.3g} s ({limiting})", flush=True)
+    for factor in args.factors:
+        dt = factor * dt_max
+        at = {**sets, "simulation.dt": repr(dt)}
+        strict = odem_runs.run(args.odem, args.case, runs / f"strict{factor:g}",
+                               {**at, "simulation.steps": "1"}, strict=True)
+        r = odem_runs.run(args.odem, args.case, runs / f"dt{factor:g}", at)
+        finite = (odem_runs.finite_csv(r.out / "series.csv") and
+                  odem_runs.finite_csv(r.out / "timeseries.csv") and
+                  snapshots_finite(r.out) and summary_finite(r.out))
+        ke = energy_ratio(r.out) if (r.out / "series.csv").exists() else math.nan
+        verdict = judge(r.exit_code, finite, ke, args.energy_factor)
+        row = {"scene": scene, "speed": speed, "contrast": contrast, "dt_factor": factor,
+               "dt": dt, "dt_max": dt_max, "warned": r.warned_dt(),
+               "strict_exit": strict.exit_code, "exit": r.exit_code, "finite": finite,
+               "ke_ratio": ke, "verdict": verdict, "check": prediction(factor, verdict),
+               "message": r.guard_message() if r.exit_code else ""}
+        rows.append(row)
+        print(f"  dt {factor:g} x: exit {r.exit_code} {verdict} {row['message'][:100]}", flush=True)
+    return rows
 
+
+def write_report(args, rows):
+    """stress.csv, the table of every run and the stable range of each scene."""
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "stress.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -162,6 +159,26 @@ def main():
         print(f"{scene}: stable up to {f'{max(stable):g}' if stable else '-'} x the recommended "
               f"dt, unstable from {f'{min(unstable):g}' if unstable else '-'} x{note}")
     print(f"wrote {args.out}/stress.csv")
+
+
+def main():
+    p = argument_parser()
+    args = p.parse_args()
+    if args.smoke:
+        args.factors, args.speeds, args.contrasts = [1, 32], [1.4, 10], [200]
+        args.end_time = args.end_time or 3e-4
+    case = tomllib.loads(Path(args.case).read_text())
+    bed_e = case["material"][0]["youngs_modulus"]
+    base_contrast = case["bond"]["youngs_modulus"] / bed_e
+    scenes = [(args.speeds[0], c) for c in args.contrasts]
+    scenes += [(v, base_contrast) for v in args.speeds[1:] if (v, base_contrast) not in scenes]
+
+    shutil.rmtree(args.out / "runs", ignore_errors=True)
+    rows = []
+    for speed, contrast in scenes:
+        rows += run_scene(args, speed, contrast, bed_e)
+
+    write_report(args, rows)
     bad = [r for r in rows if r["verdict"] == "UNCAUGHT" or r["check"] == "MISSED"]
     return 1 if bad else 0
 

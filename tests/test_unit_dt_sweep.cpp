@@ -73,14 +73,14 @@ TEST_F(DtSweep, EnsembleMeansAndStandardErrors) {
   const std::string script = R"(
 import math, sys, tempfile
 from pathlib import Path
-import dt_sweep
+import dt_sweep_metrics
 root = Path(tempfile.mkdtemp())
 def fake(k, d_c, delta, broken):
     return fake_run(root / f"run{k}", {"crater": {"diameter": d_c, "penetration_depth": delta},
                                        "counts": {"broken_bonds": broken}})
 members = [fake(0, 1e-3, 1e-3, 5), fake(1, 2e-3, 2e-3, 5), fake(2, 3e-3, 3e-3, 5)]
 refs = [fake(3, 2e-3, None, 4), fake(4, 4e-3, None, 6)]
-m = dt_sweep.crater_ensemble_metrics(members, refs)
+m = dt_sweep_metrics.crater_ensemble_metrics(members, refs)
 close = lambda a, b: abs(a - b) < 1e-12 * max(1.0, abs(b))
 assert m["members"] == 3, m
 assert close(m["D_c"], 2e-3) and close(m["D_c_se"], 1e-3 / math.sqrt(3)), m
@@ -91,7 +91,7 @@ assert close(m["broken_bonds_error"], 0.0) and close(m["broken_bonds_error_se"],
 assert "delta_error" not in m, m
 assert close(m["error"], 1 / 2), m
 assert close(m["error_bound"], 1 / 2 + 2 / 6), m
-together = dt_sweep.crater_ensemble_metrics([fake(5, 1e-3, 1e-3, 5), fake(6, 2e-3, 1e-3, 5)],
+together = dt_sweep_metrics.crater_ensemble_metrics([fake(5, 1e-3, 1e-3, 5), fake(6, 2e-3, 1e-3, 5)],
                                             [fake(7, 2e-3, 1e-3, 5), fake(8, 3e-3, 1e-3, 5)])
 assert close(together["D_c_error"], 1 / 2.5) and together["D_c_error_se"] == 0.0, together
 print("ok")
@@ -108,7 +108,7 @@ TEST_F(DtSweep, BrokenBondsByATimeArePairedToo) {
   const std::string script = R"(
 import math, tempfile
 from pathlib import Path
-import dt_sweep
+import dt_sweep_metrics
 root = Path(tempfile.mkdtemp())
 def fake(k, rows):
     return fake_run(root / f"run{k}", {"crater": {"diameter": 1e-3}, "counts": {"broken_bonds": rows[-1][1]}},
@@ -116,9 +116,9 @@ def fake(k, rows):
 members = [fake(0, [(0, 0), (4e-4, 1), (9e-4, 2), (1.6e-3, 5)]),
            fake(1, [(0, 0), (4e-4, 3), (9e-4, 4), (1.6e-3, 6)])]
 refs = [fake(2, [(0, 0), (5e-4, 1), (1e-3, 2)]), fake(3, [(0, 0), (5e-4, 1), (1e-3, 2)])]
-assert dt_sweep.broken_bonds_by(members[0], [1e-4, 4e-4, 1e-3, 1.0]) == [0, 1, 2, 5]
-assert dt_sweep.broken_bonds_by(refs[0], [1e-3]) == [2]
-m = dt_sweep.crater_ensemble_metrics(members, refs, times=[1e-4, 1e-3])
+assert dt_sweep_metrics.broken_bonds_by(members[0], [1e-4, 4e-4, 1e-3, 1.0]) == [0, 1, 2, 5]
+assert dt_sweep_metrics.broken_bonds_by(refs[0], [1e-3]) == [2]
+m = dt_sweep_metrics.crater_ensemble_metrics(members, refs, times=[1e-4, 1e-3])
 close = lambda a, b: abs(a - b) < 1e-12 * max(1.0, abs(b))
 assert close(m["broken_bonds_t0.001"], 3.0), m
 assert close(m["broken_bonds_t0.001_error"], 0.5) and close(m["broken_bonds_t0.001_error_se"], 0.5), m
@@ -143,10 +143,10 @@ print("ok")
 TEST_F(DtSweep, TrendLinesPoolEveryRun) {
   const std::string script = R"(
 import math, sys
-import dt_sweep
+import dt_sweep_metrics
 nan = float("nan")
 points = [(1, 1.0), (1, 3.0), (2, 3.0), (2, 5.0), (3, 5.0), (3, 7.0), (3, nan)]
-fit = dt_sweep.crater_trend(points, 1.0)
+fit = dt_sweep_metrics.crater_trend(points, 1.0)
 close = lambda a, b: abs(a - b) < 1e-12 * max(1.0, abs(b))
 assert close(fit["a"], 0.0) and close(fit["b"], 2.0), fit
 assert close(fit["b_se"], math.sqrt(1.5 / 4)), fit
@@ -155,21 +155,21 @@ assert close(fit["chi2"], 0.0) and fit["dof"] == 1 and fit["p"] == 1.0, fit
 # chi2 p-values at the tabulated 5 % points (chi2 table, e.g. Abramowitz & Stegun 26.8):
 # 3.841 (1 dof), 5.991 (2), 18.307 (10); and P(X >= 0.5) = 0.9189 for 3 dof.
 for x, dof, want in ((3.841459, 1, 0.05), (5.991465, 2, 0.05), (18.307038, 10, 0.05), (0.5, 3, 0.918891)):
-    assert abs(dt_sweep.chi2_p_value(x, dof) - want) < 1e-6, (x, dof, dt_sweep.chi2_p_value(x, dof))
-assert math.isnan(dt_sweep.chi2_p_value(1.0, 0))
-m = dt_sweep.crater_trend_metrics(3.0, {"D_c": fit, "delta": None}, 1.0)
+    assert abs(dt_sweep_metrics.chi2_p_value(x, dof) - want) < 1e-6, (x, dof, dt_sweep_metrics.chi2_p_value(x, dof))
+assert math.isnan(dt_sweep_metrics.chi2_p_value(1.0, 0))
+m = dt_sweep_metrics.crater_trend_metrics(3.0, {"D_c": fit, "delta": None}, 1.0)
 assert close(m["D_c_trend_error"], 2.0), m
 assert close(m["D_c_trend_error_se"], math.sqrt(1.5 / 4)), m
 assert "delta_trend_error" not in m, m
 assert close(m["error"], 2.0) and close(m["error_bound"], 2.0 + 2 * math.sqrt(1.5 / 4)), m
-wide = dt_sweep.crater_trend([(1, 1.0), (1, 3.0), (2, 3.0), (2, 5.0), (3, 5.0), (3, 7.0),
+wide = dt_sweep_metrics.crater_trend([(1, 1.0), (1, 3.0), (2, 3.0), (2, 5.0), (3, 5.0), (3, 7.0),
                               (4, 7.0), (4, 13.0)], 1.0)
 assert close(wide["a"], -1.0) and close(wide["b"], 2.6), wide
 assert close(wide["chi2"], 0.4) and wide["dof"] == 2 and close(wide["p"], math.exp(-0.2)), wide
-single = dt_sweep.crater_trend([(1, 1.0), (2, 2.5), (3, 3.0)], 1.0)
+single = dt_sweep_metrics.crater_trend([(1, 1.0), (2, 2.5), (3, 3.0)], 1.0)
 assert math.isnan(single["chi2"]) and math.isnan(single["p"]) and single["dof"] == 1, single
-assert dt_sweep.crater_trend([(1, 1.0), (2, 2.0)], 1.0) is None
-assert dt_sweep.crater_trend([(1, 1.0), (1, 2.0), (1, 3.0)], 1.0) is None
+assert dt_sweep_metrics.crater_trend([(1, 1.0), (2, 2.0)], 1.0) is None
+assert dt_sweep_metrics.crater_trend([(1, 1.0), (1, 2.0), (1, 3.0)], 1.0) is None
 print("ok")
 )";
   expect_script_passes(script);
@@ -183,17 +183,17 @@ TEST_F(DtSweep, EnsembleMembersMoveTheProjectileSideways) {
   const std::string script = R"(
 import math, sys, tempfile
 from pathlib import Path
-import dt_sweep
+import dt_sweep_metrics
 case = Path(tempfile.mkdtemp()) / "case.toml"
 case.write_text("[[agglomerate]]\ncenter = [0.001, -0.002, 0.01]\n")
-sets = dt_sweep.member_offsets(case, 6, 5e-4)
+sets = dt_sweep_metrics.member_offsets(case, 6, 5e-4)
 assert len(sets) == 6 and sets[0] == {}, sets
 moved = [[float(x) for x in s["agglomerate.0.center"].strip("[]").split(",")] for s in sets[1:]]
 shift = [math.hypot(c[0] - 0.001, c[1] + 0.002) for c in moved]
 assert all(c[2] == 0.01 for c in moved), moved
 assert all(0 < d <= 5e-4 * (1 + 1e-12) for d in shift), shift
 assert len({(round(c[0], 12), round(c[1], 12)) for c in moved}) == 5, moved
-more = dt_sweep.member_offsets(case, 200, 5e-4)
+more = dt_sweep_metrics.member_offsets(case, 200, 5e-4)
 assert more[:6] == sets, (more[:6], sets)
 square = [sum((float(x) - c) ** 2 for x, c in zip(s["agglomerate.0.center"].strip("[]").split(",")[:2],
                                                   (0.001, -0.002))) for s in more[1:]]
