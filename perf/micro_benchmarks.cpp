@@ -33,8 +33,6 @@
 #include "host/common/errors.h"
 #include "host/engine/materials.h"
 #include "host/engine/simulation.h"
-#include "kernels/loops/integrator.h"
-#include "kernels/loops/reductions.h"
 #include "tests/physics_helpers.h"
 
 namespace odem::perf {
@@ -167,11 +165,8 @@ class Scene {
   explicit Scene(const SimulationConfig& c) : engine_(c) {
     // Without bonds: empty per-particle bond lists and every slot's bond (-1), so the generic
     // bond-capable kernels can run too (the engine allocates neither for such a scene).
-    if (c.bonds.empty()) {
-      engine_.bonds.upload({}, {}, {}, {}, particles());
-      engine_.find_bond_slots();
-    }
-    contacts_ = count_nonzero(engine_.shares.touching(), engine_.neighbors.contacts());
+    if (c.bonds.empty()) engine_.allocate_empty_bonds();
+    contacts_ = engine_.contact_count();
   }
 
   // Rebuild, part 1: particle guards, counting sort by cell, reorder of every per-particle array.
@@ -181,21 +176,21 @@ class Scene {
   void build_lists() { engine_.build_lists(/*carry_history=*/true); }
 
   template <RollingModel R, bool HasBonds>
-  void pair_forces() { engine_.pair_forces<R, HasBonds>(engine_.cfg.dt); }
-  long bond_forces() { return engine_.bond_forces(engine_.cfg.dt); }
+  void pair_forces() { engine_.pair_forces<R, HasBonds>(engine_.config().dt); }
+  long bond_forces() { return engine_.bond_forces(engine_.config().dt); }
   template <RollingModel R>
-  void wall_forces() { engine_.wall_forces<R>(engine_.cfg.dt); }
+  void wall_forces() { engine_.wall_forces<R>(engine_.config().dt); }
   // The force assembly with the kick of dt = 0: the state stays as it is.
   template <bool HasWalls, bool HasBonds>
   void assemble() { engine_.assemble<HasWalls, HasBonds>(0.0); }
   // Kick and drift with dt = 0 (positions stay, the loop does its full work).
-  double integrate() { return kick_and_drift(engine_.particles.view(), 0.0); }
+  double integrate() { return engine_.half_kick_and_drift(0.0); }
 
-  int particles() const { return static_cast<int>(engine_.cfg.particles.size()); }
-  long pairs() const { return engine_.neighbors.pairs(); }
-  long bonds() const { return engine_.bonds.size(); }
+  int particles() const { return static_cast<int>(engine_.config().particles.size()); }
+  long pairs() const { return engine_.pair_count(); }
+  long bonds() const { return engine_.bond_count(); }
   long contacts() const { return contacts_; }  // touching pairs of the scene as built
-  const SimulationConfig& config() const { return engine_.cfg; }
+  const SimulationConfig& config() const { return engine_.config(); }
 
  private:
   Engine engine_;

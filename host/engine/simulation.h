@@ -79,7 +79,7 @@ struct RunHistory {
   int64_t segments = 0;       // the processes that made them
 };
 
-struct Engine;
+class Engine;
 
 class Simulation {
  public:

@@ -1,0 +1,118 @@
+// The host download (host_download.h).
+#include "host/engine/host_download.h"
+
+#include <algorithm>
+#include <numeric>
+#include <string>
+
+#include "host/common/errors.h"
+#include "kernels/loops/reductions.h"
+#include "kernels/loops/tracked_particles.h"
+
+namespace odem {
+
+ParticleState download_particles(DeviceState& s) {
+  ParticleArrays& p = s.particles;
+  const int n = p.size();
+  std::vector<int64_t> gid(n);
+  p.gid().download(gid.data(), n);
+  std::vector<int> storage(n);
+  std::iota(storage.begin(), storage.end(), 0);
+  std::sort(storage.begin(), storage.end(), [&](int a, int b) { return gid[a] < gid[b]; });
+  ParticleState out;
+  out.resize(n);
+  std::vector<double> buf(n);
+  auto take = [&](int field, auto&& assign) {
+    p.field(field).download(buf.data(), n);
+    for (int k = 0; k < n; ++k) assign(k, buf[storage[k]]);
+  };
+  for (int k = 0; k < n; ++k) out.id[k] = gid[storage[k]];
+  take(kPosX, [&](int k, double v) { out.position[k].x = v; });
+  take(kPosY, [&](int k, double v) { out.position[k].y = v; });
+  take(kPosZ, [&](int k, double v) { out.position[k].z = v; });
+  take(kVelX, [&](int k, double v) { out.velocity[k].x = v; });
+  take(kVelY, [&](int k, double v) { out.velocity[k].y = v; });
+  take(kVelZ, [&](int k, double v) { out.velocity[k].z = v; });
+  take(kOmegaX, [&](int k, double v) { out.angular_velocity[k].x = v; });
+  take(kOmegaY, [&](int k, double v) { out.angular_velocity[k].y = v; });
+  take(kOmegaZ, [&](int k, double v) { out.angular_velocity[k].z = v; });
+  take(kForceX, [&](int k, double v) { out.force[k].x = v; });
+  take(kForceY, [&](int k, double v) { out.force[k].y = v; });
+  take(kForceZ, [&](int k, double v) { out.force[k].z = v; });
+  take(kTorqueX, [&](int k, double v) { out.torque[k].x = v; });
+  take(kTorqueY, [&](int k, double v) { out.torque[k].y = v; });
+  take(kTorqueZ, [&](int k, double v) { out.torque[k].z = v; });
+  take(kRadius, [&](int k, double v) { out.radius[k] = v; });
+  std::vector<int32_t> ibuf(n);
+  p.material().download(ibuf.data(), n);
+  for (int k = 0; k < n; ++k) out.material[k] = ibuf[storage[k]];
+  p.flags().download(ibuf.data(), n);
+  for (int k = 0; k < n; ++k) out.flags[k] = ibuf[storage[k]];
+  return out;
+}
+
+ParticleState download_tracked(DeviceState& s, const std::vector<int64_t>& ids,
+                               const std::vector<RemovedParticle>& removed) {
+  std::vector<int64_t> live;
+  for (int64_t id : ids) {
+    if (id < 0 || id >= static_cast<int64_t>(s.cfg.particles.size()))
+      throw InputError("particle id " + std::to_string(id) + " does not exist");
+    const auto gone = [id](const RemovedParticle& r) { return r.id == id; };
+    if (std::none_of(removed.begin(), removed.end(), gone)) live.push_back(id);
+  }
+  const int count = static_cast<int>(live.size());
+  ParticleState out;
+  out.resize(count);
+  if (count == 0) return out;
+  s.tracked_ids.resize(count);
+  s.tracked_ids.upload(live.data(), count);
+  s.tracked_values.resize(static_cast<std::size_t>(count) * kTrackedValues);
+  gather_tracked(s.particles.view(), s.index_of_gid.data(), s.tracked_ids.data(), count,
+                 s.tracked_values.data());
+  std::vector<double> v(static_cast<std::size_t>(count) * kTrackedValues);
+  s.tracked_values.download(v.data(), v.size());
+  for (int k = 0; k < count; ++k) {
+    const double* o = v.data() + static_cast<std::size_t>(k) * kTrackedValues;
+    out.id[k] = live[k];
+    out.position[k] = {o[0], o[1], o[2]};
+    out.velocity[k] = {o[3], o[4], o[5]};
+    out.angular_velocity[k] = {o[6], o[7], o[8]};
+    out.force[k] = {o[9], o[10], o[11]};
+    out.torque[k] = {o[12], o[13], o[14]};
+    out.radius[k] = o[15];
+  }
+  return out;
+}
+
+BondState download_bonds(DeviceState& s) {
+  const long nb = s.bonds.size();
+  BondState out;
+  out.a.resize(nb);
+  out.b.resize(nb);
+  out.broken_step.resize(nb);
+  for (long k = 0; k < nb; ++k) {
+    out.a[k] = s.cfg.bonds[k].a;
+    out.b[k] = s.cfg.bonds[k].b;
+  }
+  s.bonds.broken_step().download(out.broken_step.data(), nb);
+  return out;
+}
+
+EnergyReport total_kinetic_energy(DeviceState& s) {
+  const KineticEnergy e = kinetic_energy(s.particles.view());
+  return {e.translational, e.rotational};
+}
+
+double total_gravitational_energy(DeviceState& s) {
+  return gravitational_energy(s.particles.view(), s.cfg.gravity);
+}
+
+long contact_count(DeviceState& s) {
+  return count_nonzero(s.shares.touching(), s.neighbors.contacts());
+}
+
+long wall_contact_count(DeviceState& s) {
+  return count_nonzero(s.wall_list.touching(), s.wall_list.entries());
+}
+
+}  // namespace odem

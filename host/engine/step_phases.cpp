@@ -1,0 +1,97 @@
+// The rebuild and the velocity Verlet loop (step_phases.h); the force phases and their dispatch
+// are templates in the header.
+#include "host/engine/step_phases.h"
+
+#include <vector>
+
+#include "kernels/loops/integrator.h"
+#include "kernels/loops/reductions.h"
+#include "kernels/loops/tracked_particles.h"
+
+namespace odem {
+
+StepPhases::StepPhases(const SimulationConfig& c) : DeviceState(c) {
+  rebuild(/*carry_history=*/false);
+  compute_forces(/*dt=*/0.0, /*kick=*/false);  // F(t0) for the first half-kick; no history
+  if (cfg.max_energy_growth > 0.0) check_energy(*this, step, guards);  // the reference: the energy at start
+}
+
+void StepPhases::advance(long steps) {
+  const double half_skin2 = 0.25 * skin * skin;
+  bool drifted = false;  // the first half-kick and drift of this step are done
+  double max_disp2 = 0.0;
+  for (long k = 0; k < steps; ++k) {
+    if (!drifted) max_disp2 = half_kick_and_drift(cfg.dt);
+    if (max_disp2 > half_skin2 || rebuild_requested) rebuild(/*carry_history=*/true);
+    const bool guard_next = cfg.guard_every > 0 && (step + 1) % cfg.guard_every == 0;
+    drifted = k + 1 < steps && !guard_next;
+    max_disp2 = compute_forces(cfg.dt, /*kick=*/true, drifted);
+    ++step;
+    if (guard_next) {
+      check_overlaps(*this, step);
+      if (cfg.max_energy_growth > 0.0) check_energy(*this, step, guards);
+    }
+  }
+}
+
+double StepPhases::half_kick_and_drift(double dt) {
+  const double t0 = omp_get_wtime();
+  const double max_disp2 = kick_and_drift(particles.view(), dt);
+  counters.integrate_seconds += omp_get_wtime() - t0;
+  return max_disp2;
+}
+
+void StepPhases::rebuild(bool carry_history) {
+  const double t0 = omp_get_wtime();
+  const long outside = sort_and_reorder();
+  build_lists(carry_history, outside);
+  rebuild_requested = false;
+  counters.rebuilds += 1;
+  counters.build_seconds += omp_get_wtime() - t0;
+}
+
+long StepPhases::sort_and_reorder() {
+  const long outside = check_particles(*this, step);
+  const DomainBox box = domain();
+  sorter.sort(grid, particles.view(), outside > 0 ? &box : nullptr);
+  const int32_t* order = sorter.order();
+  permuter.apply(particles, order);
+  const int kept = particles.size() - static_cast<int>(outside);
+  if (outside > 0) drop_removed(kept);
+  return outside;
+}
+
+void StepPhases::drop_removed(int kept) {
+  const int n = particles.size();
+  std::vector<int64_t> ids(n - kept);
+  particles.gid().download(ids.data(), ids.size(), kept);
+  for (int64_t id : ids) guards.removed.push_back({id, step});
+  forget_particles(particles.gid().data(), kept, n, index_of_gid.data());
+  particles.resize(kept);
+}
+
+void StepPhases::build_lists(bool carry_history, long removed_now) {
+  const long pairs = neighbors.build(grid, sorter.cell_start(), particles.view(), skin,
+                                     sorter.order(), carry_history, shares.forces(),
+                                     cfg.contact_pool);
+  wall_list.build(particles.view(), walls.data(), static_cast<int>(walls.size()), skin,
+                  sorter.order(), carry_history);
+  shares.resize(neighbors.near_pairs(), neighbors.contacts());
+  index_particles_by_gid(particles.view(), index_of_gid.data());
+  if (has_bonds()) {
+    refresh_bond_ends(bonds.view(), index_of_gid.data());
+    if (removed_now > 0) counters.broken_bonds += break_bonds_of_removed(bonds.view(), step);
+    find_bond_slots();
+  }
+  reset_reference_positions(particles.view());
+  counters.pairs = pairs;
+  counters.direct_sums = neighbors.direct_sums();
+}
+
+void StepPhases::find_bond_slots() {
+  bond_of_slot.resize(neighbors.pairs());
+  find_bonds_of_slots(particles.view(), neighbors.view(), bonds.view(), bonds.by_gid_start(),
+                      bonds.by_gid_entry(), bond_of_slot.data());
+}
+
+}  // namespace odem
