@@ -458,8 +458,8 @@ struct Engine {
   template <RollingModel R, bool HasBonds>
   void pair_forces(double dt) {
     const long wanted = compute_pair_forces<R, HasBonds>(
-        particles.view(), neighbors.view(), neighbors.history().view(), shares.view(),
-        params.data(), n_materials, bond_of_slot.data(), bonds.view().broken, dt);
+        particles.view(), neighbors.view(), neighbors.cpu_pair_view(), neighbors.history().view(),
+        shares.view(), params.data(), n_materials, bond_of_slot.data(), bonds.view().broken, dt);
     if (wanted == 0) return;
     const long pool = neighbors.pool();
     const int32_t first =

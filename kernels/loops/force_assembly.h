@@ -40,17 +40,19 @@ ODEM_ALWAYS_INLINE double assemble_particle(const ParticleView p, const Neighbor
   Vec3 f = load3(p.fx, p.fy, p.fz, i);
   Vec3 t = load3(p.tx, p.ty, p.tz, i);
   // The near partner shares, unless the CPU pair kernel (direct_sum) or start_far_contacts
-  // (owns_far_contact 3) added them.
-  const bool near_shares = !nl.direct_sum[i] && nl.owns_far_contact[i] != 3;
-  if (nl.owns_far_contact[i] == 3) nl.owns_far_contact[i] = 1;
+  // (FarContact::started) added them.
+  const bool started = nl.owns_far_contact[i] == FarContact::started;
+  const bool near_shares = !nl.direct_sum[i] && !started;
+  if (started) nl.owns_far_contact[i] = FarContact::holds;
   const ForceAndTorque s = near_partner_shares(nl, share, i, near_shares);
   if (near_shares) {
     f = f + s.f;
     t = t + s.t;
   }
   for (int k = nl.rev_far_start[i]; nl.has_far_share[i] && k < nl.rev_far_start[i + 1]; ++k) {
-    const int c = ~nl.rev_far_entry[k];  // >= 0 for a far slot that holds contact c
-    if (c < 0) continue;
+    const int32_t e = nl.rev_far_entry[k];
+    if (!far_entry_is_contact(e)) continue;  // a far slot without a contact: no share
+    const int c = contact_of_far_entry(e);
     f += Vec3{share.fx[c], share.fy[c], share.fz[c]};
     t += Vec3{share.tx[c], share.ty[c], share.tz[c]};
   }

@@ -9,15 +9,18 @@
 //   torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r (kernels/contact/rolling_resistance.h).
 // The owner's share goes straight into its force/torque; the partner's share is written at the
 // slot's place in the reverse list (near slots) or at its contact (far slots that claimed one,
-// kernels/neighbor/neighbor_list.h) and summed per particle in kernels/loops/force_assembly.h; a slot not in
-// contact holds a zero share there. The CPU kernel adds a near slot's partner share straight
-// into the partner's force instead, where one thread writes all of them (direct_sum). A far slot that starts to touch is only marked by the
-// kernel (it has no contact storage yet); the contacts are claimed after it
-// (NeighborList::claim_far_contacts) and start_far_contacts computes their forces. Templated on the rolling model so a
-// scene pays only for the model it uses, and on HasBonds: pairs joined by an intact bond get no
-// contact force (the bond carries them, kernels/loops/bonds.h); once it breaks they collide normally.
+// kernels/neighbor/neighbor_list.h) and summed per particle in kernels/loops/force_assembly.h; a
+// slot not in contact holds a zero share there. The CPU kernel adds a near slot's partner share
+// straight into the partner's force instead, where one thread writes all of them (direct_sum).
+// A far slot that starts to touch is only marked by the kernel (it has no contact storage yet);
+// the contacts are claimed after it (NeighborList::claim_far_contacts) and start_far_contacts
+// computes their forces. Templated on the rolling model so a scene pays only for the model it
+// uses, and on HasBonds: pairs joined by an intact bond get no contact force (the bond carries
+// them, kernels/loops/bonds.h); once it breaks they collide normally.
 //
-// Two loop structures over the same contact law (pair_contact_force), chosen per target:
+// Two loop shapes over the same contact law (pair_contact_force) and the same contact logic
+// (contact_step: touch or not, a contact ended or a far one started), chosen per target; both
+// are at the end of this file, side by side (pair_forces_of_owner, pair_forces_of_block):
 //   device builds  one thread per owner, its slots in turn (GPU threads hide the latency);
 //   CPU build      per block of owners, the touching near slots are first gathered into a small
 //                  batch, then the batch is computed in one `simd` loop (AVX lanes instead of a
@@ -127,36 +130,55 @@ inline ForceAndTorque near_partner_shares(const NeighborView& nl, const PartnerS
 // Far slot f of owner i starts to touch: marked for claim_far_contacts and start_far_contacts.
 inline void mark_far_contact(const NeighborView& nl, int f, int i) {
   nl.far_contact[f] = kStartsContact;
-  nl.owns_far_contact[i] = 2;
+  nl.owns_far_contact[i] = FarContact::starting;
   ODEM_ATOMIC_UPDATE
   nl.claims[f / kClaimChunk] += 1;
 }
 
-inline bool particles_overlap(const ParticleView& p, int i, int j) {
-  const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
-  return pair_overlaps(dot(d, d), p.radius[i] + p.radius[j]);
+// The contact logic of slot s (owner i), the one place for both loop shapes: the slot touches
+// when its pair overlaps (`overlaps`) and no intact bond holds it (kernels/loops/bonds.h).
+// With a contact c (its partner share at q): one that stopped touching is ended (history and
+// share cleared), touching[c] = whether it touches, and the result says whether its force is
+// due. A far slot without one (c < 0; only where MayLackContact) that touches is marked to
+// start one (mark_far_contact, counted in `started`): no force yet, the result is false.
+template <bool HasBonds, bool MayLackContact>
+ODEM_ALWAYS_INLINE bool contact_step(const NeighborView& nl, const PairHistoryView& h,
+                                     const PartnerShareView& share, const int32_t* bond_of_slot,
+                                     const uint8_t* bond_broken, uint8_t overlaps, int s, int c,
+                                     int q, int i, int near, long& started) {
+  const uint8_t touch = overlaps & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
+  if constexpr (MayLackContact) {
+    if (c < 0) {
+      if (touch) {
+        mark_far_contact(nl, s - near, i);
+        ++started;
+      }
+      return false;
+    }
+  }
+  if (share.touching[c] > touch) end_pair_contact(c, q, h, share);  // just ended
+  share.touching[c] = touch;
+  return touch;
 }
 
-// Slot s (owner i, partner j) with contact c and share place q, one at a time: a contact that
-// goes on is advanced (pc: its force), one that just ended is cleared. Returns whether it touches.
+// Slot s (owner i, partner j) one at a time (the device shape, start_far_contacts): its
+// contact_step (c, q: its contact and share place; c < 0 a far slot without one), then the
+// force of a contact that touches (pc) and its partner share stored. Returns whether pc holds
+// a force.
 template <RollingModel Rolling, bool HasBonds>
-inline bool slot_contact(const ParticleView p, const PairHistoryView h,
+inline bool slot_contact(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
-                         int i, int j, int s, int c, int q, PairContactResult& pc) {
+                         int i, int j, int s, int c, int q, long& started,
+                         PairContactResult& pc) {
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
   const double rsq = dot(d, d);
-  if (!pair_overlaps(rsq, p.radius[i] + p.radius[j]) ||
-      held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
-    if (share.touching[c]) {  // contact just ended
-      share.touching[c] = 0;
-      end_pair_contact(c, q, h, share);
-    }
+  if (!contact_step<HasBonds, true>(nl, h, share, bond_of_slot, bond_broken,
+                                    pair_overlaps(rsq, p.radius[i] + p.radius[j]), s, c, q, i,
+                                    nl.far_start[0], started))
     return false;
-  }
   pc = pair_contact_force<Rolling>(p, i, j, c, d, rsq, h, params, n_materials, dt);
   store_partner_share(share, q, pc.f, pc.t_j);
-  share.touching[c] = 1;
   return true;
 }
 
@@ -166,50 +188,64 @@ ODEM_DEVICE_END
 constexpr int kPairBlock = kOwnerBlock;  // owners per block (one thread's unit of work)
 constexpr int kPairBatch = 512;  // slots per window, touching slots per simd pass
 
-// CPU: touching slot s (owner i) of a batch; its owner's force and torque go to out[0..5][c]. A
-// near slot's contact is s, and its partner torque goes to out[6..8][c] (add_near_share after
-// the simd loop); a far slot's (Far) contact and share are at its contact. A function of its own
-// so that the simd loop calling it holds no local structs (GCC vectorises only then).
+// CPU: the rows of a batch's results, out[row][c] for its touching slot c (batch_contact), and
+// of a block's owner sums, acc[row][i - i0] (the first owner_rows rows).
+namespace batch_row {
+enum : int {
+  f_x, f_y, f_z,     // force on the owner (the partner's is its negative)
+  ti_x, ti_y, ti_z,  // torque on the owner
+  tj_x, tj_y, tj_z,  // torque on the partner (near slots; a far slot's share is stored at once)
+  rows
+};
+constexpr int owner_rows = tj_x;  // f and t_i: the owner's share
+}  // namespace batch_row
+
+// CPU: touching slot s (owner i) of a batch; its owner's force and torque go to out[f_x ..
+// ti_z][c]. A near slot's contact is s, and its partner torque goes to out[tj_x .. tj_z][c]
+// (add_near_share after the simd loop); a far slot's (Far) contact and share are at its contact.
+// A function of its own so that the simd loop calling it holds no local structs (GCC
+// vectorises only then).
 template <RollingModel Rolling, bool Far>
 ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView nl,
                                       const PairHistoryView h, const PartnerShareView share,
                                       const PairParams* params, int n_materials, double dt, int s,
                                       int i, int near, int c, double (*out)[kPairBatch]) {
+  using namespace batch_row;
   const int j = nl.partner[s];
   const int contact = Far ? nl.far_contact[s - near] : s;
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
   const PairContactResult pc =
       pair_contact_force<Rolling>(p, i, j, contact, d, dot(d, d), h, params, n_materials, dt);
-  out[0][c] = pc.f.x; out[1][c] = pc.f.y; out[2][c] = pc.f.z;
-  out[3][c] = pc.t_i.x; out[4][c] = pc.t_i.y; out[5][c] = pc.t_i.z;
+  out[f_x][c] = pc.f.x; out[f_y][c] = pc.f.y; out[f_z][c] = pc.f.z;
+  out[ti_x][c] = pc.t_i.x; out[ti_y][c] = pc.t_i.y; out[ti_z][c] = pc.t_i.z;
   if constexpr (Far) {
     store_partner_share(share, contact, pc.f, pc.t_j);
   } else {
-    out[6][c] = pc.t_j.x; out[7][c] = pc.t_j.y; out[8][c] = pc.t_j.z;
+    out[tj_x][c] = pc.t_j.x; out[tj_y][c] = pc.t_j.y; out[tj_z][c] = pc.t_j.z;
   }
 }
 
-// CPU: the partner's share of touching near slot s (force -out[0..2][c], torque out[6..8][c]):
+// CPU: the partner's share of touching near slot s (force -out[f_*][c], torque out[tj_*][c]):
 // added into the partner's force where the kernel sums its shares itself (direct_sum, from
 // zero, in owner order: kernels/neighbor/neighbor_list.h), else stored in the reverse list.
 ODEM_ALWAYS_INLINE void add_near_share(const ParticleView& p, const NeighborView& nl,
                                        const PartnerShareView& share, int s,
                                        const double (*out)[kPairBatch], int c) {
+  using namespace batch_row;
   const int j = nl.partner[s];
   if (nl.direct_sum[j]) {
-    p.fx[j] -= out[0][c]; p.fy[j] -= out[1][c]; p.fz[j] -= out[2][c];
-    p.tx[j] += out[6][c]; p.ty[j] += out[7][c]; p.tz[j] += out[8][c];
+    p.fx[j] -= out[f_x][c]; p.fy[j] -= out[f_y][c]; p.fz[j] -= out[f_z][c];
+    p.tx[j] += out[tj_x][c]; p.ty[j] += out[tj_y][c]; p.tz[j] += out[tj_z][c];
   } else {
-    store_partner_share(share, nl.rev_pos[s], Vec3{out[0][c], out[1][c], out[2][c]},
-                        Vec3{out[6][c], out[7][c], out[8][c]});
+    store_partner_share(share, nl.rev_pos[s], Vec3{out[f_x][c], out[f_y][c], out[f_z][c]},
+                        Vec3{out[tj_x][c], out[tj_y][c], out[tj_z][c]});
   }
 }
 
-// CPU: overlaps[k] = whether the pair of slot w0 + k (k < m, owners of the block from i0)
-// overlaps, in one simd loop.
-inline void window_overlaps(const ParticleView& p, const NeighborView& nl, int i0, int w0, int m,
-                            uint8_t* overlaps) {
-  const uint8_t* own = nl.owner_in_block;
+// CPU: overlaps[k] = whether the pair of slot w0 + k (k < m, owners of the block from i0, slot
+// s's owner i0 + own[s]: CpuPairView::owner_in_block) overlaps, in one simd loop.
+inline void window_overlaps(const ParticleView& p, const NeighborView& nl, const uint8_t* own,
+                            int i0, int w0, int m, uint8_t* overlaps) {
 #pragma omp simd
   for (int k = 0; k < m; ++k) {
     const int a = i0 + own[w0 + k], b = nl.partner[w0 + k];
@@ -227,13 +263,13 @@ ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& 
                                      const PairParams* params, int n_materials, double dt,
                                      const int32_t* batch, const int32_t* batch_owner, int count,
                                      int near, int i0, double (*acc)[kPairBlock]) {
-  double out[9][kPairBatch];
+  double out[batch_row::rows][kPairBatch];
 #pragma omp simd
   for (int c = 0; c < count; ++c)
     batch_contact<Rolling, Far>(p, nl, h, share, params, n_materials, dt, batch[c],
                                 batch_owner[c], near, c, out);
   for (int c = 0; c < count; ++c) {
-    for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
+    for (int k = 0; k < batch_row::owner_rows; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
     if constexpr (!Far) add_near_share(p, nl, share, batch[c], out, c);
   }
 }
@@ -269,33 +305,93 @@ inline void open_partner_window(const ParticleView& p, const NeighborView& nl, i
   *fetched_to = hi + 1 > from ? hi + 1 : from;
 }
 
+// CPU: the owners' sums of block i0 .. i1 (acc, left zero) into their force and torque; where
+// the kernel sums the near partner shares itself (direct_sum), after those (near partner
+// shares + own = own + near partner shares, the order of the assembly).
+inline void store_block_sums(const ParticleView& p, const NeighborView& nl, int i0, int i1,
+                             double (*acc)[kPairBlock]) {
+  using namespace batch_row;
+  for (int k = i0; k < i1; ++k) {
+    Vec3 f{acc[f_x][k - i0], acc[f_y][k - i0], acc[f_z][k - i0]};
+    Vec3 t{acc[ti_x][k - i0], acc[ti_y][k - i0], acc[ti_z][k - i0]};
+    for (int a = 0; a < owner_rows; ++a) acc[a][k - i0] = 0.0;
+    if (nl.direct_sum[k]) {
+      f = load3(p.fx, p.fy, p.fz, k) + f;
+      t = load3(p.tx, p.ty, p.tz, k) + t;
+    }
+    store3(p.fx, p.fy, p.fz, k, f);
+    store3(p.tx, p.ty, p.tz, k, t);
+  }
+}
+#endif
+
+// ---- The two loop shapes of the pair kernel, side by side ----
+// Both visit each owner's near slots, then its far slots, each in slot order, decide each
+// slot with contact_step (the same touch test, end and start of contacts) and compute a
+// touching contact with pair_contact_force; they differ in how the work is laid out:
+//   pair_forces_of_owner  device builds: one thread per owner, a slot at a time, the owner's
+//                         sums in registers (GPU threads hide the memory latency);
+//   pair_forces_of_block  CPU build: a block of kPairBlock owners, its slots in windows of
+//                         kPairBatch: the overlap tests in a simd loop, contact_step per slot
+//                         in order (gathering the touching ones, with prefetches), then the
+//                         gathered contacts' forces in a simd loop (batch_forces).
+
+ODEM_DEVICE_BEGIN
+// Device: owner i's slots in turn. Returns how many of its far slots start to touch.
+template <RollingModel Rolling, bool HasBonds>
+inline long pair_forces_of_owner(const ParticleView p, const NeighborView nl,
+                                 const PairHistoryView h, const PartnerShareView share,
+                                 const PairParams* params, int n_materials,
+                                 const int32_t* bond_of_slot, const uint8_t* bond_broken,
+                                 double dt, int i) {
+  const int near = nl.far_start[0];
+  long started = 0;
+  Vec3 f_i{0.0, 0.0, 0.0}, t_i{0.0, 0.0, 0.0};
+  for (int r = 0; r < 2; ++r)
+    for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
+      const int c = contact_of_slot(nl, near, s);
+      PairContactResult pc;
+      if (!slot_contact<Rolling, HasBonds>(p, nl, h, share, params, n_materials, bond_of_slot,
+                                           bond_broken, dt, i, nl.partner[s], s, c,
+                                           r == 0 ? nl.rev_pos[s] : c, started, pc))
+        continue;
+      f_i += pc.f;
+      t_i += pc.t_i;
+    }
+  store3(p.fx, p.fy, p.fz, i, f_i);
+  store3(p.tx, p.ty, p.tz, i, t_i);
+  return started;
+}
+ODEM_DEVICE_END
+
+#if !defined(ODEM_OFFLOAD_DEVICE)
 // CPU: the owners i0 .. i1 (one block), their near slots (a contiguous range for the block,
-// kernels/neighbor/neighbor_list.h) in windows of kPairBatch: (1) the overlap test of every slot of the
-// window in a simd loop, (2) the touching slots gathered in order (contacts that just ended
-// cleared), (3) their forces in a simd loop, (4) the owners' shares added in slot order; then
-// the far slots in windows the same way, where only slots with a contact enter the batch and a
-// slot that starts to touch is marked; last, each owner's force is its shares plus, where the
-// kernel sums them (direct_sum), its near partner shares. The step is bound by memory latency:
-// (2) prefetches the history of the window and the partner shares stored in the reverse list
-// (measured: pair kernel ~1.4x faster on the 50k bed), and the partners' state is fetched
-// ahead (open_partner_window). acc: the owners' sums, zero on entry and left zero (cleared as
-// they are read, not by a memset per block: 3 % of the kernel). Returns how many far slots it
-// marked.
+// kernels/neighbor/neighbor_list.h) in windows of kPairBatch: (1) the overlap test of every slot
+// of the window in a simd loop, (2) contact_step per slot, gathering the touching ones in order,
+// (3) their forces in a simd loop, (4) the owners' shares added in slot order; then the far
+// slots in windows the same way, where only slots with a contact enter the batch and a slot
+// that starts to touch is marked; last, each owner's force is its shares plus, where the
+// kernel sums them (direct_sum), its near partner shares (store_block_sums). The step is bound
+// by memory latency: (2) prefetches the history of the window and the partner shares stored
+// in the reverse list (measured: pair kernel ~1.4x faster on the 50k bed), and the partners'
+// state is fetched ahead (open_partner_window). own: CpuPairView::owner_in_block. acc: the
+// owners' sums, zero on entry and left zero (cleared as they are read, not by a memset per
+// block: 3 % of the kernel). Returns how many far slots it marked.
 // Views by value: locals that the byte stores to `touching` cannot alias.
 template <RollingModel Rolling, bool HasBonds>
-long pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
-                          const PartnerShareView share, const PairParams* params, int n_materials,
-                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
-                          int i0, int i1, int part_end, int* fetched_to,
-                          double (*acc)[kPairBlock]) {
+long pair_forces_of_block(const ParticleView p, const NeighborView nl, const uint8_t* own,
+                          const PairHistoryView h, const PartnerShareView share,
+                          const PairParams* params, int n_materials, const int32_t* bond_of_slot,
+                          const uint8_t* bond_broken, double dt, int i0, int i1, int part_end,
+                          int* fetched_to, double (*acc)[kPairBlock]) {
   open_partner_window(p, nl, i0, i1, part_end, fetched_to);
   int32_t batch[kPairBatch], batch_owner[kPairBatch];
   uint8_t overlaps[kPairBatch];
   const int end = nl.start[i1];
-  const uint8_t* own = nl.owner_in_block;  // the owner of slot s is i0 + own[s]
+  long wanted = 0;
   for (int w0 = nl.start[i0]; w0 < end; w0 += kPairBatch) {
     const int m = end - w0 < kPairBatch ? end - w0 : kPairBatch;
-    window_overlaps(p, nl, i0, w0, m, overlaps);
+    window_overlaps(p, nl, own, i0, w0, m, overlaps);
     int count = 0;
     for (int k = 0; k < m; k += 8) {  // near slots mostly touch: all their history
       const int s = w0 + k;
@@ -304,12 +400,10 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
       __builtin_prefetch(h.roll_y + s, 1); __builtin_prefetch(h.roll_z + s, 1);
     }
     for (int k = 0; k < m; ++k) {
-      const int s = w0 + k;
-      const uint8_t touch = overlaps[k] & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
-      if (share.touching[s] > touch) end_pair_contact(s, nl.rev_pos[s], h, share);  // just ended
-      share.touching[s] = touch;
+      const int s = w0 + k, q = nl.rev_pos[s];  // a near slot's contact is s
+      const bool touch = contact_step<HasBonds, false>(nl, h, share, bond_of_slot, bond_broken,
+                                                       overlaps[k], s, s, q, 0, 0, wanted);
       if (touch && !nl.direct_sum[nl.partner[s]]) {
-        const int q = nl.rev_pos[s];
         __builtin_prefetch(share.fx + q, 1); __builtin_prefetch(share.fy + q, 1);
         __builtin_prefetch(share.fz + q, 1); __builtin_prefetch(share.tx + q, 1);
         __builtin_prefetch(share.ty + q, 1); __builtin_prefetch(share.tz + q, 1);
@@ -321,92 +415,53 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
     batch_forces<Rolling, false>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
                                  count, 0, i0, acc);
   }
-  // The far slots: those with a contact go into the batch (or end), a slot that starts to
-  // touch is marked.
   const int near = nl.far_start[0], far_end = nl.far_start[i1];
-  long wanted = 0;
   for (int w0 = nl.far_start[i0]; w0 < far_end; w0 += kPairBatch) {
     const int m = far_end - w0 < kPairBatch ? far_end - w0 : kPairBatch;
-    window_overlaps(p, nl, i0, w0, m, overlaps);
+    window_overlaps(p, nl, own, i0, w0, m, overlaps);
     int count = 0;
     for (int k = 0; k < m; ++k) {
-      const int s = w0 + k, f = s - near, c = nl.far_contact[f];
-      const bool touch = overlaps[k] && !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
-      if (c >= 0) {
-        if (share.touching[c] > touch) end_pair_contact(c, c, h, share);  // just ended
-        share.touching[c] = touch;
-        batch[count] = s;  // kept only if touching
-        batch_owner[count] = i0 + own[s];
-        count += touch;
-      } else if (touch) {
-        mark_far_contact(nl, f, i0 + own[s]);
-        ++wanted;
-      }
+      const int s = w0 + k, c = nl.far_contact[s - near];
+      batch[count] = s;  // kept only if its contact touches
+      batch_owner[count] = i0 + own[s];
+      count += contact_step<HasBonds, true>(nl, h, share, bond_of_slot, bond_broken, overlaps[k],
+                                            s, c, c, i0 + own[s], near, wanted);
     }
     batch_forces<Rolling, true>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
                                 count, near, i0, acc);
   }
-  for (int k = i0; k < i1; ++k) {  // near partner shares + own = own + near partner shares
-    Vec3 f{acc[0][k - i0], acc[1][k - i0], acc[2][k - i0]};
-    Vec3 t{acc[3][k - i0], acc[4][k - i0], acc[5][k - i0]};
-    for (int a = 0; a < 6; ++a) acc[a][k - i0] = 0.0;
-    if (nl.direct_sum[k]) {
-      f = load3(p.fx, p.fy, p.fz, k) + f;
-      t = load3(p.tx, p.ty, p.tz, k) + t;
-    }
-    store3(p.fx, p.fy, p.fz, k, f);
-    store3(p.tx, p.ty, p.tz, k, t);
-  }
+  store_block_sums(p, nl, i0, i1, acc);
   return wanted;
 }
 #endif
 
 // Returns how many far slots start to touch (marked kStartsContact, kernels/neighbor/neighbor_list.h).
+// cpu: the list's CPU-only part (NeighborList::cpu_pair_view; unused in the device builds).
 template <RollingModel Rolling, bool HasBonds>
-long compute_pair_forces(const ParticleView p, const NeighborView nl, const PairHistoryView h,
-                         const PartnerShareView share, const PairParams* params, int n_materials,
-                         const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt) {
+long compute_pair_forces(const ParticleView p, const NeighborView nl, const CpuPairView cpu,
+                         const PairHistoryView h, const PartnerShareView share,
+                         const PairParams* params, int n_materials, const int32_t* bond_of_slot,
+                         const uint8_t* bond_broken, double dt) {
   const int n = p.n;
   long wanted = 0;
 #if defined(ODEM_OFFLOAD_DEVICE)
+  (void)cpu;
   ODEM_FOR_REDUCE(+ : wanted, p, nl, h, share, params, bond_of_slot, bond_broken)
-  for (int i = 0; i < n; ++i) {
-    const int near = nl.far_start[0];
-    Vec3 f_i{0.0, 0.0, 0.0}, t_i{0.0, 0.0, 0.0};
-    for (int r = 0; r < 2; ++r)
-      for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
-        const int c = contact_of_slot(nl, near, s);
-        if (c < 0) {  // a far slot without a contact: marked if it starts to touch
-          if (particles_overlap(p, i, nl.partner[s]) &&
-              !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken)) {
-            mark_far_contact(nl, s - near, i);
-            ++wanted;
-          }
-          continue;
-        }
-        PairContactResult pc;
-        if (!slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
-                                             bond_broken, dt, i, nl.partner[s], s, c,
-                                             r == 0 ? nl.rev_pos[s] : c, pc))
-          continue;
-        f_i += pc.f;
-        t_i += pc.t_i;
-      }
-    store3(p.fx, p.fy, p.fz, i, f_i);
-    store3(p.tx, p.ty, p.tz, i, t_i);
-  }
+  for (int i = 0; i < n; ++i)
+    wanted += pair_forces_of_owner<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
+                                                      bond_of_slot, bond_broken, dt, i);
 #else
   // The parts of direct_sum (kernels/neighbor/neighbor_list.h), each in block order by one thread.
 #pragma omp parallel reduction(+ : wanted)
-  for (int t = omp_get_thread_num(); t < nl.parts; t += omp_get_num_threads()) {
-    const int part_end = part_first_owner(n, nl.parts, t + 1);
+  for (int t = omp_get_thread_num(); t < cpu.parts; t += omp_get_num_threads()) {
+    const int part_end = part_first_owner(n, cpu.parts, t + 1);
     int fetched_to = 0;  // this part's partner window has reached this storage index
-    double acc[6][kPairBlock] = {};
-    for (int i0 = part_first_owner(n, nl.parts, t); i0 < part_end; i0 += kPairBlock) {
+    double acc[batch_row::owner_rows][kPairBlock] = {};
+    for (int i0 = part_first_owner(n, cpu.parts, t); i0 < part_end; i0 += kPairBlock) {
       const int i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
-      wanted += pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
-                                                        bond_of_slot, bond_broken, dt, i0, i1,
-                                                        part_end, &fetched_to, acc);
+      wanted += pair_forces_of_block<Rolling, HasBonds>(
+          p, nl, cpu.owner_in_block, h, share, params, n_materials, bond_of_slot, bond_broken,
+          dt, i0, i1, part_end, &fetched_to, acc);
     }
   }
 #endif
@@ -416,7 +471,7 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
 // The contacts that far slots start at this step, after claim_far_contacts gave them storage
 // (contacts `first` on): their forces, added to the owner's in slot order, after the kernel's
 // and the owner's near partner shares (added here unless the kernel did, direct_sum; the
-// assembly then leaves them out: owns_far_contact 3).
+// assembly then leaves them out: FarContact::started).
 template <RollingModel Rolling, bool HasBonds>
 void start_far_contacts(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                         const PartnerShareView share, const PairParams* params, int n_materials,
@@ -426,8 +481,8 @@ void start_far_contacts(const ParticleView p, const NeighborView nl, const PairH
   ODEM_FOR_IF(started > NeighborList::kParallelClaims, p, nl, h, share, params, bond_of_slot,
               bond_broken)
   for (int i = 0; i < n; ++i) {
-    if (nl.owns_far_contact[i] != 2) continue;
-    nl.owns_far_contact[i] = 3;
+    if (nl.owns_far_contact[i] != FarContact::starting) continue;
+    nl.owns_far_contact[i] = FarContact::started;
     const int near = nl.far_start[0];
     Vec3 f_i = load3(p.fx, p.fy, p.fz, i), t_i = load3(p.tx, p.ty, p.tz, i);
     const bool near_shares = !nl.direct_sum[i];
@@ -436,12 +491,13 @@ void start_far_contacts(const ParticleView p, const NeighborView nl, const PairH
       f_i = f_i + s.f;
       t_i = t_i + s.t;
     }
+    long none = 0;  // these slots hold contacts: none starts
     for (int s = nl.far_start[i]; s < nl.far_start[i + 1]; ++s) {
       const int c = nl.far_contact[s - near];
       PairContactResult pc;
-      if (c < first || !slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials,
+      if (c < first || !slot_contact<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
                                                         bond_of_slot, bond_broken, dt, i,
-                                                        nl.partner[s], s, c, c, pc))
+                                                        nl.partner[s], s, c, c, none, pc))
         continue;
       f_i += pc.f;
       t_i += pc.t_i;

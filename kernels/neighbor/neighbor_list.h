@@ -36,87 +36,9 @@
 #include "kernels/core/device_array.h"
 #include "kernels/core/particles.h"
 #include "kernels/core/scan.h"
+#include "kernels/neighbor/neighbor_view.h"
 
 namespace odem {
-
-struct NeighborView {
-  int32_t* start;             // n + 1: near slots of owner i are start[i] .. start[i+1]
-  int32_t* far_start;         // n + 1: far slots of owner i; far_start[0] = the number of near slots
-  int32_t* partner;           // storage index of the partner j of each slot
-  int32_t* rev_start;         // n + 1: near slots of partner j: rev_start[j] .. rev_start[j+1]
-  int32_t* rev_pos;           // near slot s: the place of its share in that list
-  int32_t* far_contact;       // far slot s: its contact at far_contact[s - near]; kNoContact,
-                              // or kStartsContact from the pair kernel until the claim
-  int32_t* rev_far_start;     // n + 1: far slots of partner j: rev_far_start[j] .. [j+1]
-  int32_t* rev_far_entry;     // that list: each far slot f = s - near, or ~c (< 0) once f
-                              // holds contact c (far_contact[f] = c)
-  uint8_t* has_far_share;     // n: 1 once a far slot with partner j holds a contact
-  uint8_t* owns_far_contact;  // n: 1 once a far slot of owner i holds a contact, 2 while one
-                              // starts (from the pair kernel until start_far_contacts), 3 once
-                              // it started (until the assembly; kernels/loops/force_assembly.h)
-  uint8_t* direct_sum;        // n: 1 where the CPU pair kernel sums j's near partner shares
-                              // itself (mark_direct_sums); 0: they go through the reverse list
-  uint8_t* owner_in_block;    // CPU build: each slot's owner i as i % kOwnerBlock
-  int32_t* claims;            // far slots marked kStartsContact in each chunk of kClaimChunk
-  int parts;                  // CPU pair kernel: its owners in this many parts (part_first_owner)
-};
-
-constexpr long kClaimChunk = 1024;  // far slots per chunk (one device thread) when contacts are claimed
-
-// Owners per block of the CPU pair kernel (kernels/loops/pair_forces.h), which finds the owner of a
-// slot from its block's first owner and owner_in_block.
-constexpr int kOwnerBlock = 256;
-
-// CPU pair kernel: the first owner of part t (n for t = parts) when the n owners, in blocks of
-// kOwnerBlock, are split into `parts` contiguous runs of whole blocks, one thread's work each.
-inline int part_first_owner(int n, int parts, int t) {
-  const long n_blocks = (n + kOwnerBlock - 1) / kOwnerBlock;
-  const int i = static_cast<int>(n_blocks * t / parts) * kOwnerBlock;
-  return i < n ? i : n;
-}
-
-constexpr int32_t kNoContact = -1, kStartsContact = -2;
-
-ODEM_DEVICE_BEGIN
-// Whether a pair overlaps: centre distance^2 rsq below (r_i + r_j)^2.
-inline bool pair_overlaps(double rsq, double radsum) { return rsq < radsum * radsum; }
-
-// The slots of owner i are two ranges, near (region 0) then far (region 1):
-//   for (int r = 0; r < 2; ++r)
-//     for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) ...
-// (plain loops rather than a helper taking a lambda: GCC 12's nvptx compiler fails on those.)
-inline const int32_t* region_start(const NeighborView& nl, int region) {
-  return region ? nl.far_start : nl.start;
-}
-
-// The contact of slot s (history and touching flag at that index), -1 if it has none; near is
-// the number of near slots (far_start[0]).
-inline int contact_of_slot(const NeighborView& nl, int near, int s) {
-  return s < near ? s : nl.far_contact[s - near];
-}
-
-// The contact of the slot of owner i with partner j, -1 if i lists no such slot or it has none.
-inline int contact_of_pair(const NeighborView& nl, int near, int i, int j) {
-  for (int r = 0; r < 2; ++r)
-    for (int k = region_start(nl, r)[i]; k < region_start(nl, r)[i + 1]; ++k)
-      if (nl.partner[k] == j) return contact_of_slot(nl, near, k);
-  return -1;
-}
-
-// Whether an intact bond holds slot s (no contact force then, though the pair overlaps).
-template <bool HasBonds>
-inline bool held_by_bond(int s, const int32_t* bond_of_slot, const uint8_t* bond_broken) {
-  if constexpr (HasBonds) return bond_of_slot[s] >= 0 && !bond_broken[bond_of_slot[s]];
-  (void)s, (void)bond_of_slot, (void)bond_broken;
-  return false;
-}
-ODEM_DEVICE_END
-
-// History of a pair contact, one entry per contact. All zero while the pair does not touch.
-struct PairHistoryView {
-  double *shear_x, *shear_y, *shear_z;  // tangential spring xi (m), owner's side
-  double *roll_x, *roll_y, *roll_z;     // rolling spring torque M_r (N m) on the owner (EPSD2)
-};
 
 class PairHistory {
  public:
@@ -165,43 +87,8 @@ class NeighborList {
              const int32_t* order, bool carry_history, DeviceArray<double>* spare,
              double pool_fraction) {
     const int n = p.n;
-    count_.resize(n);
-    count_far_.resize(n);
-    new_start_.resize(n + 1);
-    new_far_start_.resize(n + 1);
-    int32_t* count = count_.data();
-    int32_t* count_far = count_far_.data();
-    int32_t* start = new_start_.data();
-    int32_t* far_start = new_far_start_.data();
-
-    ODEM_FOR(p, grid, cell_start, count, count_far)
-    for (int i = 0; i < n; ++i) {
-      int near = 0, far = 0;
-      for_each_candidate(grid, cell_start, p, skin, i, [&](int, double rsq, double radsum) {
-        const bool touching = pair_overlaps(rsq, radsum);
-        near += touching;
-        far += !touching;
-      });
-      count[i] = near;
-      count_far[i] = far;
-    }
-    scan_(count, start, n);
-    scan_(count_far, far_start, n);
-    const int32_t near_pairs = read_from_device(start + n);
-    ODEM_FOR(far_start)
-    for (int i = 0; i <= n; ++i) far_start[i] += near_pairs;
-    const int32_t pairs = read_from_device(far_start + n);
-    new_partner_.resize(pairs);
-    int32_t* partner = new_partner_.data();
-    ODEM_FOR(p, grid, cell_start, start, far_start, partner)
-    for (int i = 0; i < n; ++i) {
-      int s = start[i], sf = far_start[i];
-      for_each_candidate(grid, cell_start, p, skin, i, [&](int j, double rsq, double radsum) {
-        partner[pair_overlaps(rsq, radsum) ? s++ : sf++] = j;
-      });
-    }
-    const NeighborView nv{start,   far_start, partner, nullptr, nullptr, nullptr, nullptr,
-                          nullptr, nullptr,   nullptr, nullptr, nullptr, nullptr, 1};
+    const int32_t near_pairs = build_slots(grid, cell_start, p, skin);
+    const int32_t pairs = read_from_device(new_far_start_.data() + n);
     const long pool = pool_capacity(near_pairs, pairs - near_pairs, pool_fraction);
     const long contacts = near_pairs + pool;
     for (int k = 0; k < PairHistory::kFields; ++k) spare[k].resize(contacts);
@@ -209,28 +96,7 @@ class NeighborList {
     // Only near slots carry a history: a far pair does not touch now, so a history it had
     // belongs to a contact that has just ended.
     if (carry_history && pairs_ > 0) {
-      PairHistoryView oh = history_.view();
-      const NeighborView ov = view();
-      const int32_t old_near = near_;
-      ODEM_FOR(nv, ov, order, nh, oh)
-      for (int i = 0; i < n; ++i) {
-        const int oi = order[i];
-        for (int s = nv.start[i]; s < nv.start[i + 1]; ++s) {
-          const int oj = order[nv.partner[s]];
-          // The pair was listed under oi, or under oj (then its history is j's side: negated).
-          int found = contact_of_pair(ov, old_near, oi, oj);
-          double side = 1.0;
-          if (found < 0) found = contact_of_pair(ov, old_near, oj, oi), side = -1.0;
-          if (found >= 0) {
-            nh.shear_x[s] = side * oh.shear_x[found]; nh.shear_y[s] = side * oh.shear_y[found];
-            nh.shear_z[s] = side * oh.shear_z[found]; nh.roll_x[s] = side * oh.roll_x[found];
-            nh.roll_y[s] = side * oh.roll_y[found]; nh.roll_z[s] = side * oh.roll_z[found];
-          } else {
-            nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
-            nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
-          }
-        }
-      }
+      carry_history_over(n, order, nh);
     } else {
       zero_history(nh, 0, near_pairs);
     }
@@ -294,8 +160,8 @@ class NeighborList {
         if (nl.far_contact[f] != kStartsContact) continue;
         const int j = nl.partner[near + f];
         for (int k = nl.rev_far_start[j]; k < nl.rev_far_start[j + 1]; ++k)
-          if (nl.rev_far_entry[k] == f) {  // one entry is f's
-            nl.rev_far_entry[k] = ~c;
+          if (nl.rev_far_entry[k] == far_entry_of_slot(static_cast<int32_t>(f))) {  // one is f's
+            nl.rev_far_entry[k] = far_entry_of_contact(c);
             break;
           }
         nl.far_contact[f] = c++;
@@ -309,12 +175,22 @@ class NeighborList {
   long pool() const { return pool_; }
 
   NeighborView view() {
-    return {start_.data(),         far_start_.data(),        partner_.data(),
-            rev_start_.data(),     rev_pos_.data(),          far_contact_.data(),
-            rev_far_start_.data(), rev_far_entry_.data(),    has_far_share_.data(),
-            owns_far_contact_.data(), direct_sum_.data(),    owner_in_block_.data(),
-            chunk_count_.data(),   parts_};
+    NeighborView v;
+    v.start = start_.data();
+    v.far_start = far_start_.data();
+    v.partner = partner_.data();
+    v.rev_start = rev_start_.data();
+    v.rev_pos = rev_pos_.data();
+    v.far_contact = far_contact_.data();
+    v.rev_far_start = rev_far_start_.data();
+    v.rev_far_entry = rev_far_entry_.data();
+    v.has_far_share = has_far_share_.data();
+    v.owns_far_contact = owns_far_contact_.data();
+    v.direct_sum = direct_sum_.data();
+    v.claims = chunk_count_.data();
+    return v;
   }
+  CpuPairView cpu_pair_view() const { return {owner_in_block_.data(), parts_}; }
   PairHistory& history() { return history_; }
   // The list and its history (checkpoints); adopt_sizes() after they were replaced rebuilds the
   // reverse lists and the flags, which follow from them. Earlier formats: a checkpoint
@@ -406,6 +282,80 @@ class NeighborList {
     int32_t* count = chunk_count_.data();
     ODEM_FOR(count)
     for (int b = 0; b < chunks; ++b) count[b] = 0;
+  }
+
+  // The slots of a build, into new_start_, new_far_start_ and new_partner_: the candidates of
+  // each owner counted (near: touching now, far: the others), scanned into the two regions, then
+  // placed. Returns the number of near slots.
+  int32_t build_slots(const CellGrid& grid, const int32_t* cell_start, const ParticleView& p,
+                      double skin) {
+    const int n = p.n;
+    count_.resize(n);
+    count_far_.resize(n);
+    new_start_.resize(n + 1);
+    new_far_start_.resize(n + 1);
+    int32_t* count = count_.data();
+    int32_t* count_far = count_far_.data();
+    int32_t* start = new_start_.data();
+    int32_t* far_start = new_far_start_.data();
+
+    ODEM_FOR(p, grid, cell_start, count, count_far)
+    for (int i = 0; i < n; ++i) {
+      int near = 0, far = 0;
+      for_each_candidate(grid, cell_start, p, skin, i, [&](int, double rsq, double radsum) {
+        const bool touching = pair_overlaps(rsq, radsum);
+        near += touching;
+        far += !touching;
+      });
+      count[i] = near;
+      count_far[i] = far;
+    }
+    scan_(count, start, n);
+    scan_(count_far, far_start, n);
+    const int32_t near_pairs = read_from_device(start + n);
+    ODEM_FOR(far_start)
+    for (int i = 0; i <= n; ++i) far_start[i] += near_pairs;
+    const int32_t pairs = read_from_device(far_start + n);
+    new_partner_.resize(pairs);
+    int32_t* partner = new_partner_.data();
+    ODEM_FOR(p, grid, cell_start, start, far_start, partner)
+    for (int i = 0; i < n; ++i) {
+      int s = start[i], sf = far_start[i];
+      for_each_candidate(grid, cell_start, p, skin, i, [&](int j, double rsq, double radsum) {
+        partner[pair_overlaps(rsq, radsum) ? s++ : sf++] = j;
+      });
+    }
+    return near_pairs;
+  }
+
+  // The history of the new near slots (new_start_, new_partner_) into nh: each pair's contact
+  // in the current list (order: new storage index -> old), or zero if it had none.
+  void carry_history_over(int n, const int32_t* order, const PairHistoryView& nh) {
+    NeighborView nv;  // the new slots: start and partner are all the loop reads of them
+    nv.start = new_start_.data();
+    nv.partner = new_partner_.data();
+    PairHistoryView oh = history_.view();
+    const NeighborView ov = view();
+    const int32_t old_near = near_;
+    ODEM_FOR(nv, ov, order, nh, oh)
+    for (int i = 0; i < n; ++i) {
+      const int oi = order[i];
+      for (int s = nv.start[i]; s < nv.start[i + 1]; ++s) {
+        const int oj = order[nv.partner[s]];
+        // The pair was listed under oi, or under oj (then its history is j's side: negated).
+        int found = contact_of_pair(ov, old_near, oi, oj);
+        double side = 1.0;
+        if (found < 0) found = contact_of_pair(ov, old_near, oj, oi), side = -1.0;
+        if (found >= 0) {
+          nh.shear_x[s] = side * oh.shear_x[found]; nh.shear_y[s] = side * oh.shear_y[found];
+          nh.shear_z[s] = side * oh.shear_z[found]; nh.roll_x[s] = side * oh.roll_x[found];
+          nh.roll_y[s] = side * oh.roll_y[found]; nh.roll_z[s] = side * oh.roll_z[found];
+        } else {
+          nh.shear_x[s] = nh.shear_y[s] = nh.shear_z[s] = 0.0;
+          nh.roll_x[s] = nh.roll_y[s] = nh.roll_z[s] = 0.0;
+        }
+      }
+    }
   }
 
   // a of size from grows to size to, keeping its first `from` entries; the new ones are zero.
@@ -523,11 +473,12 @@ class NeighborList {
 #if !defined(ODEM_OFFLOAD_DEVICE)
     owner_in_block_.resize(pairs_);
     const NeighborView ov = view();
-    ODEM_FOR(ov)
+    uint8_t* own = owner_in_block_.data();
+    ODEM_FOR(ov, own)
     for (int i = 0; i < n; ++i)
       for (int r = 0; r < 2; ++r)
         for (int s = region_start(ov, r)[i]; s < region_start(ov, r)[i + 1]; ++s)
-          ov.owner_in_block[s] = static_cast<uint8_t>(i % kOwnerBlock);
+          own[s] = static_cast<uint8_t>(i % kOwnerBlock);
 #endif
     // Near: the sorted slots (in scratch that is free after a build), inverted into rev_pos.
     reverse_list(partner_.data(), near_, n, rev_start_, new_partner_);
@@ -538,6 +489,8 @@ class NeighborList {
     ODEM_FOR(rs, slot, pos)
     for (int j = 0; j < n; ++j)
       for (int k = rs[j]; k < rs[j + 1]; ++k) pos[slot[k]] = k;
+    // Far: the entries are the far slots f (far_entry_of_slot(f) = f) until those with a
+    // contact are named by it below.
     reverse_list(partner_.data() + near_, far, n, rev_far_start_, rev_far_entry_);
     mark_direct_sums(n);
     has_far_share_.resize(n);
@@ -545,22 +498,25 @@ class NeighborList {
     const NeighborView nl = view();
     if (claimed_ == 0) {  // a build (or a checkpoint without far contacts): no flag is set
       ODEM_FOR(nl)
-      for (int j = 0; j < n; ++j) nl.has_far_share[j] = nl.owns_far_contact[j] = 0;
+      for (int j = 0; j < n; ++j) {
+        nl.has_far_share[j] = 0;
+        nl.owns_far_contact[j] = FarContact::none;
+      }
       return;
     }
     ODEM_FOR(nl)
     for (int j = 0; j < n; ++j) {
       uint8_t any = 0;
       for (int k = nl.rev_far_start[j]; k < nl.rev_far_start[j + 1]; ++k) {
-        const int32_t c = nl.far_contact[nl.rev_far_entry[k]];
-        if (c >= 0) nl.rev_far_entry[k] = ~c;
+        const int32_t c = nl.far_contact[slot_of_far_entry(nl.rev_far_entry[k])];
+        if (c >= 0) nl.rev_far_entry[k] = far_entry_of_contact(c);
         any |= c >= 0;
       }
       nl.has_far_share[j] = any;
       uint8_t owns = 0;
       for (int s = nl.far_start[j]; s < nl.far_start[j + 1]; ++s)
         owns |= nl.far_contact[s - nl.far_start[0]] >= 0;
-      nl.owns_far_contact[j] = owns;
+      nl.owns_far_contact[j] = owns ? FarContact::holds : FarContact::none;
     }
   }
 
@@ -568,7 +524,8 @@ class NeighborList {
       rev_far_start_, rev_far_entry_;
   DeviceArray<int32_t> count_, count_far_, new_start_, new_far_start_, new_partner_;
   DeviceArray<int32_t> chunk_count_, chunk_offset_;
-  DeviceArray<uint8_t> has_far_share_, owns_far_contact_, direct_sum_, owner_in_block_;
+  DeviceArray<uint8_t> has_far_share_, direct_sum_, owner_in_block_;
+  DeviceArray<FarContact> owns_far_contact_;
   PairHistory history_;
   ExclusiveScan scan_;
   long pairs_ = 0, near_ = 0, pool_ = 0, claimed_ = 0, direct_sums_ = 0;
