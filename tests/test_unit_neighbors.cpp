@@ -21,6 +21,7 @@
 #include "kernels/contact/contact_params.h"
 #include "kernels/contact/hertz_mindlin.h"
 #include "kernels/contact/rolling_resistance.h"
+#include "kernels/neighbor/neighbor_view.h"
 #include "physics_helpers.h"
 
 namespace odem::test {
@@ -187,6 +188,17 @@ void expect_contact_counts(const Simulation& sim, const ParticleState& s, const 
 
 // contact_count() and wall_contact_count() equal the O(N^2) counts, for 1000, 2197 and 4096
 // spheres, at the start and after a step.
+// The entries of the far reverse list (kernels/neighbor/neighbor_view.h): a far slot's and a
+// contact's told apart, each read back as what it names.
+TEST(Neighbors, FarEntriesNameASlotOrAContact) {
+  for (int32_t k : {0, 1, 7, 1 << 20, 2147483647}) {
+    EXPECT_FALSE(far_entry_is_contact(far_entry_of_slot(k)));
+    EXPECT_EQ(slot_of_far_entry(far_entry_of_slot(k)), k);
+    EXPECT_TRUE(far_entry_is_contact(far_entry_of_contact(k)));
+    EXPECT_EQ(contact_of_far_entry(far_entry_of_contact(k)), k);
+  }
+}
+
 TEST(Neighbors, ContactCountsMatchBruteForce) {
   for (int n : {10, 13, 16}) {
     Packing p;

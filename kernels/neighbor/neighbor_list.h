@@ -25,6 +25,10 @@
 // contact, and the far list names the slots, or the contact itself once the slot has claimed
 // one (rev_far_entry: the assembly then reads it in place, with no lookup in far_contact). No
 // atomics, and the result does not depend on thread count or device.
+//
+// The views the kernels receive (NeighborView; CpuPairView, the CPU pair kernel's own part), the
+// encodings of owns_far_contact (FarContact) and rev_far_entry, and the lookups the kernels
+// share: kernels/neighbor/neighbor_view.h.
 #pragma once
 #include <algorithm>
 #include <cmath>
