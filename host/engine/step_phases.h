@@ -20,6 +20,7 @@
 
 namespace odem {
 
+// A DeviceState with the operations that advance it: the phases name the arrays directly.
 class StepPhases : public DeviceState {
  public:
   // Uploads the state, builds the lists (no history) and computes F(t0) for the first
@@ -42,6 +43,7 @@ class StepPhases : public DeviceState {
   // last rebuild (kernels/loops/integrator.h).
   double half_kick_and_drift(double dt);
 
+  // A rebuild: sort_and_reorder() then build_lists(), counted and timed in `counters`.
   void rebuild(bool carry_history);
 
   // Rebuild, part 1: the particle guards, the counting sort by cell and the reorder of every
