@@ -29,7 +29,6 @@ void check_spec(const CraterAnalysisSpec& spec) {
     throw InputError("crater analysis: depression_fraction must be in (0, 1)");
 }
 
-// Azimuth in degrees, [0, 360).
 double azimuth_deg(double dx, double dy) {
   double t = std::atan2(dy, dx) * 180.0 / kPi;
   if (t < 0) t += 360.0;

@@ -2,7 +2,9 @@
 // depth, rim, diameter (circle fit over the corona), penetration depth, broken bonds and
 // fragments, final positions of the projectile grains, and the packing fraction of the bottom of
 // the bed — the measurements of Carvalho, Lima & Franklin, Phys. Rev. E 108, 054904 (2023).
-// Every quantity is defined in cases/README.md, "Crater analysis".
+// Every quantity is defined in cases/README.md, "Crater analysis". The implementation:
+// analyse_crater() in host/analysis/crater_analysis.cpp calls the steps that
+// host/analysis/crater_steps.h declares (one file per step).
 //
 // Sign conventions. odem's z points up. The paper's vertical coordinate y points down with its
 // origin on the undisturbed surface, so:

@@ -13,7 +13,6 @@
 namespace odem {
 namespace crater {
 
-// NaN-aware box mean of half-width k; cells that are NaN stay NaN.
 TopographyMap smooth(const TopographyMap& m, int k) {
   if (k <= 0) return m;
   TopographyMap s = m;
