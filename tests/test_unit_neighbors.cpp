@@ -5,7 +5,7 @@
 // ~1 contact per sphere, overlaps up to 0.3 R*), in a box of six planes that the outer layer
 // overlaps. References:
 //   - contacts: an O(N^2) scan of all pairs and all (wall, particle) pairs;
-//   - forces: the contact laws of kernels/contact/hertz_mindlin.h and kernels/contact/rolling_resistance.h
+//   - forces: the contact law of kernels/contact/contact_models.h (contact_law)
 //     evaluated directly for every touching pair and wall on the host, with the conventions of
 //     kernels/loops/pair_forces.h and kernels/loops/force_assembly.h, summed per particle;
 //   - contact history: the same run with a forced re-sort before every step;
@@ -18,9 +18,7 @@
 #include <random>
 #include <vector>
 
-#include "kernels/contact/contact_params.h"
-#include "kernels/contact/hertz_mindlin.h"
-#include "kernels/contact/rolling_resistance.h"
+#include "kernels/contact/contact_models.h"
 #include "physics_helpers.h"
 
 namespace odem::test {
@@ -77,7 +75,7 @@ struct BruteForce {
   std::vector<double> scale_f, scale_t;
 };
 
-template <RollingModel Rolling>
+template <class Law>
 BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v,
                               const std::vector<Vec3>& w, const SimulationConfig& c, double dt) {
   const std::vector<PairParams> table = build_pair_table(c);
@@ -97,11 +95,11 @@ BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v
     const double ci = ri - 0.5 * pc.overlap, cj = rj - 0.5 * pc.overlap;
     const Vec3 v_rel = v[i] - v[j] - cross(ci * w[i] + cj * w[j], pc.n);
     const PairParams& pp = table[s.material[i] * nm + s.material[j]];
+    const double mr2_eff = 1.0 / (1.0 / (mass(i) * ri * ri) + 1.0 / (mass(j) * rj * rj));
     Vec3 shear{0, 0, 0}, roll{0, 0, 0};
-    const HertzMindlinResult h =
-        hertz_mindlin_force(pc.n, pc.overlap, v_rel, r_eff, m_eff, pp, dt, shear);
-    const Vec3 m_r = rolling_resistance_torque<Rolling>(pc.n, w[i] - w[j], r_eff, h.fn, h.k_t,
-                                                        pp.rolling_friction, dt, roll);
+    const ContactForce h = contact_law<Law>(pc.n, pc.overlap, v_rel, w[i] - w[j], r_eff, m_eff,
+                                            mr2_eff, pp, dt, shear, roll);
+    const Vec3 m_r = h.m_r;
     const Vec3 f = h.fn * pc.n + h.ft;
     const Vec3 nxft = cross(pc.n, h.ft);
     b.force[i] += f;
@@ -120,10 +118,9 @@ BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v
     const Vec3 v_rel = v[i] - ci * cross(w[i], wc.n);
     const PairParams& pp = table[s.material[i] * nm + c.walls[wc.wall].wall.material];
     Vec3 shear{0, 0, 0}, roll{0, 0, 0};
-    const HertzMindlinResult h =
-        hertz_mindlin_force(wc.n, wc.overlap, v_rel, ri, mass(i), pp, dt, shear);
-    const Vec3 m_r = rolling_resistance_torque<Rolling>(wc.n, w[i], ri, h.fn, h.k_t,
-                                                        pp.rolling_friction, dt, roll);
+    const ContactForce h = contact_law<Law>(wc.n, wc.overlap, v_rel, w[i], ri, mass(i),
+                                            mass(i) * ri * ri, pp, dt, shear, roll);
+    const Vec3 m_r = h.m_r;
     const Vec3 f = h.fn * wc.n + h.ft;
     b.force[i] += f;
     b.torque[i] += m_r - ci * cross(wc.n, h.ft);
@@ -137,14 +134,9 @@ BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v
 BruteForce brute_force_forces(RollingModel model, const ParticleState& s,
                               const std::vector<Vec3>& v, const std::vector<Vec3>& w,
                               const SimulationConfig& c, double dt) {
-  switch (model) {
-    case RollingModel::cdt:
-      return brute_force_forces<RollingModel::cdt>(s, v, w, c, dt);
-    case RollingModel::epsd2:
-      return brute_force_forces<RollingModel::epsd2>(s, v, w, c, dt);
-    default:
-      return brute_force_forces<RollingModel::none>(s, v, w, c, dt);
-  }
+  return with_contact_law(c.normal, model, [&](auto law) {
+    return brute_force_forces<decltype(law)>(s, v, w, c, dt);
+  });
 }
 
 // Largest per-particle |engine - brute force| relative to the contribution scale (absolute

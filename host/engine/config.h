@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/contact/contact_params.h"
+#include "kernels/contact/contact_models.h"
 #include "kernels/core/vec3.h"
 #include "kernels/core/walls.h"
 
@@ -129,6 +129,8 @@ struct SimulationConfig {
   long steps = 0;               // number of steps; 0 = end_time / dt
   Vec3 gravity{0.0, 0.0, -9.81};
   Vec3 domain_min{0, 0, 0}, domain_max{0, 0, 0};
+  // The contact law ([contact] normal / rolling, kernels/contact/contact_models.h).
+  NormalModel normal = NormalModel::hertz;
   RollingModel rolling = RollingModel::none;
   double skin = 0.0;            // m; 0 = 0.1 * largest diameter
   // Contact storage reserved at a neighbour build for the pairs not touching then that start to

@@ -352,10 +352,12 @@ struct Engine {
   }
 
   double total_energy() {
-    const MechanicalEnergy e = particle_and_contact_energy(
-        particles.view(), neighbors.view(), neighbors.history().view(), shares.view().touching,
-        walls.data(), wall_list.view(), params.data(),
-        n_materials, cfg.gravity, lowest_corner_potential());
+    const MechanicalEnergy e = with_contact_law(cfg.normal, cfg.rolling, [&](auto law) {
+      return particle_and_contact_energy<decltype(law)>(
+          particles.view(), neighbors.view(), neighbors.history().view(), shares.view().touching,
+          walls.data(), wall_list.view(), params.data(),
+          n_materials, cfg.gravity, lowest_corner_potential());
+    });
     const double bond_energy = has_bonds() ? bond_elastic_energy(particles.view(), bonds.view()) : 0.0;
     return e.kinetic + e.rotational + e.gravitational + e.elastic + bond_energy;
   }
@@ -455,9 +457,9 @@ struct Engine {
   // The forces of a step, phase by phase. dt advances the contact and bond springs (0 at
   // start-up: forces only); assemble() kicks by dt_kick (0: forces only).
   // The far pairs that start to touch get their contacts after the kernel (kernels/neighbor/neighbor_list.h).
-  template <RollingModel R, bool HasBonds>
+  template <class Law, bool HasBonds>
   void pair_forces(double dt) {
-    const long wanted = compute_pair_forces<R, HasBonds>(
+    const long wanted = compute_pair_forces<Law, HasBonds>(
         particles.view(), neighbors.view(), neighbors.history().view(), shares.view(),
         params.data(), n_materials, bond_of_slot.data(), bonds.view().broken, dt);
     if (wanted == 0) return;
@@ -465,16 +467,16 @@ struct Engine {
     const int32_t first =
         neighbors.claim_far_contacts(wanted, shares.forces(), shares.touching_array());
     counters.pool_growths += neighbors.pool() > pool;
-    start_far_contacts<R, HasBonds>(particles.view(), neighbors.view(), neighbors.history().view(),
+    start_far_contacts<Law, HasBonds>(particles.view(), neighbors.view(), neighbors.history().view(),
                                     shares.view(), params.data(), n_materials, bond_of_slot.data(),
                                     bonds.view().broken, first, wanted, dt);
   }
 
   long bond_forces(double dt) { return compute_bond_forces(particles.view(), bonds.view(), bond_params, dt, step); }
 
-  template <RollingModel R>
+  template <class Law>
   void wall_forces(double dt) {
-    compute_wall_forces<R>(particles.view(), walls.data(), wall_list.view(), wall_list.entries(),
+    compute_wall_forces<Law>(particles.view(), walls.data(), wall_list.view(), wall_list.entries(),
                            params.data(), n_materials, dt);
   }
 
@@ -488,14 +490,14 @@ struct Engine {
         dt_drift);
   }
 
-  template <RollingModel R, bool HasWalls, bool HasBonds>
+  template <class Law, bool HasWalls, bool HasBonds>
   double compute_forces_for(double dt, bool kick, bool drift) {
     const double t0 = omp_get_wtime();
-    pair_forces<R, HasBonds>(dt);
+    pair_forces<Law, HasBonds>(dt);
     const double t1 = omp_get_wtime();
     if constexpr (HasBonds) counters.broken_bonds += bond_forces(dt);
     const double t2 = omp_get_wtime();
-    if constexpr (HasWalls) wall_forces<R>(dt);
+    if constexpr (HasWalls) wall_forces<Law>(dt);
     const double max_disp2 = assemble<HasWalls, HasBonds>(kick ? cfg.dt : 0.0, drift ? cfg.dt : 0.0);
     counters.force_seconds += t1 - t0;
     counters.bond_seconds += t2 - t1;
@@ -504,25 +506,23 @@ struct Engine {
   }
 
   // Picks the kernel specialisation for the features this scene uses.
-  template <RollingModel R>
+  template <class Law>
   double compute_forces_rolling(double dt, bool kick, bool drift) {
     const bool w = walls.size() > 0, b = has_bonds();
-    if (w && b) return compute_forces_for<R, true, true>(dt, kick, drift);
-    if (w) return compute_forces_for<R, true, false>(dt, kick, drift);
-    if (b) return compute_forces_for<R, false, true>(dt, kick, drift);
-    return compute_forces_for<R, false, false>(dt, kick, drift);
+    if (w && b) return compute_forces_for<Law, true, true>(dt, kick, drift);
+    if (w) return compute_forces_for<Law, true, false>(dt, kick, drift);
+    if (b) return compute_forces_for<Law, false, true>(dt, kick, drift);
+    return compute_forces_for<Law, false, false>(dt, kick, drift);
   }
 
   // The forces at the current positions (dt advances the springs), then with kick the second
   // half-kick, and with drift the next step's first half-kick and drift as well; returns the
   // drift's largest squared displacement (0 without drift).
   double compute_forces(double dt, bool kick, bool drift = false) {
-    switch (cfg.rolling) {
-      case RollingModel::none: return compute_forces_rolling<RollingModel::none>(dt, kick, drift);
-      case RollingModel::cdt: return compute_forces_rolling<RollingModel::cdt>(dt, kick, drift);
-      case RollingModel::epsd2: break;
-    }
-    return compute_forces_rolling<RollingModel::epsd2>(dt, kick, drift);
+    // The contact law the case chose (kernels/contact/contact_models.h).
+    return with_contact_law(cfg.normal, cfg.rolling, [&](auto law) {
+      return compute_forces_rolling<decltype(law)>(dt, kick, drift);
+    });
   }
 
   // Every device array that a continued run depends on, by name (checkpoints). Scratch arrays

@@ -10,11 +10,6 @@ double sphere_mass(double radius, double density) {
   return 4.0 / 3.0 * M_PI * radius * radius * radius * density;
 }
 
-double damping_ratio_from_restitution(double e) {
-  const double l = std::log(e);
-  return l / std::sqrt(l * l + M_PI * M_PI);
-}
-
 double effective_youngs_modulus(const Material& a, const Material& b) {
   return 1.0 / ((1.0 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus +
                 (1.0 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus);
@@ -32,22 +27,24 @@ InverseMass particle_inverse_mass(const SimulationConfig& c, std::size_t i) {
   return {1.0 / m, 1.0 / (0.4 * m * s.radius[i] * s.radius[i])};
 }
 
+PairInputs pair_inputs(const SimulationConfig& config, const Material& a, const Material& b,
+                       const MaterialPair& pair) {
+  (void)config;
+  PairInputs in{};
+  in.e_star = effective_youngs_modulus(a, b);
+  in.g_star = effective_shear_modulus(a, b);
+  in.restitution = pair.restitution;
+  in.friction = pair.friction;
+  in.rolling_friction = pair.rolling_friction;
+  return in;
+}
+
 std::vector<PairParams> build_pair_table(const SimulationConfig& config) {
   const std::size_t n = config.materials.size();
-  constexpr double two_sqrt_five_sixths = 1.8257418583505538;  // 2 sqrt(5/6)
-  std::vector<PairParams> table(n * n, PairParams{0, 0, 0, 0, 0, 0, 0});
+  std::vector<PairParams> table(n * n, PairParams{});
   for (const MaterialPair& pr : config.pairs) {
-    const Material& a = config.materials[pr.a];
-    const Material& b = config.materials[pr.b];
-    const double e_star = effective_youngs_modulus(a, b), g_star = effective_shear_modulus(a, b);
-    const double beta = damping_ratio_from_restitution(pr.restitution);
-    const PairParams p{e_star,
-                       g_star,
-                       beta,
-                       -two_sqrt_five_sixths * beta * std::sqrt(2.0 * e_star),
-                       -two_sqrt_five_sixths * beta * std::sqrt(8.0 * g_star),
-                       pr.friction,
-                       pr.rolling_friction};
+    const PairParams p = PairParams::make(
+        pair_inputs(config, config.materials[pr.a], config.materials[pr.b], pr));
     table[pr.a * n + pr.b] = p;
     table[pr.b * n + pr.a] = p;
   }

@@ -1,4 +1,4 @@
-// Material-pair parameters for the contact kernels (kernels/contact/contact_params.h).
+// Material-pair parameters for the contact kernels (kernels/contact/contact_models.h).
 #pragma once
 #include <vector>
 
@@ -8,9 +8,6 @@ namespace odem {
 
 // Mass of a solid sphere, 4/3 pi r^3 rho.
 double sphere_mass(double radius, double density);
-
-// beta = ln e / sqrt(ln^2 e + pi^2) (LIGGGHTS, Tsuji et al. 1992); 0 for e = 1.
-double damping_ratio_from_restitution(double restitution);
 
 // Effective moduli of two materials (Johnson 1985; Di Renzo & Di Maio 2004):
 //   1/E* = (1-v1^2)/E1 + (1-v2^2)/E2,  1/G* = 2(2-v1)(1+v1)/E1 + 2(2-v2)(1+v2)/E2
@@ -28,7 +25,14 @@ inline double reduced_mass(double inverse_a, double inverse_b) {
   return inverse_a + inverse_b > 0.0 ? 1.0 / (inverse_a + inverse_b) : 0.0;
 }
 
-// n_materials^2 table, entry a * n + b; pairs absent from the case are left zero.
+// What the contact models build their parameters of materials a and b from: the moduli of the
+// two materials, the pair's coefficients (pair; a default MaterialPair where the case has none)
+// and the [contact] section.
+PairInputs pair_inputs(const SimulationConfig& config, const Material& a, const Material& b,
+                       const MaterialPair& pair);
+
+// n_materials^2 table, entry a * n + b (PairParams::make of pair_inputs); pairs absent from the
+// case are left zero.
 std::vector<PairParams> build_pair_table(const SimulationConfig& config);
 
 }  // namespace odem

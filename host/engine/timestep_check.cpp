@@ -22,9 +22,23 @@ double rayleigh_time(const Material& m, double radius) {
   return M_PI * radius * std::sqrt(m.density / shear_modulus) / (0.1631 * m.poisson_ratio + 0.8766);
 }
 
-double hertz_time(double m_eff, double r_eff, double e_eff, double speed) {
-  if (speed <= 0.0) return kInf;
-  return 2.87 * std::pow(m_eff * m_eff / (r_eff * e_eff * e_eff * speed), 0.2);
+// The contact time of the case's normal model (kernels/contact/contact_models.h) between
+// materials a and b, with the pair's coefficients where the case gives them.
+double contact_time(const SimulationConfig& c, std::size_t a, std::size_t b, double m_eff,
+                    double r_eff, double speed) {
+  MaterialPair pair;
+  for (const MaterialPair& q : c.pairs)
+    if ((q.a == int(a) && q.b == int(b)) || (q.a == int(b) && q.b == int(a))) pair = q;
+  const PairParams p = PairParams::make(pair_inputs(c, c.materials[a], c.materials[b], pair));
+  return with_normal_model(c.normal, [&](auto model) {
+    return decltype(model)::contact_time(p, m_eff, r_eff, speed);
+  });
+}
+
+std::string contact_time_name(const SimulationConfig& c) {
+  return with_normal_model(c.normal, [](auto model) {
+    return std::string(decltype(model)::contact_time_name);
+  });
 }
 
 // The largest speed at which a particle can hit something: its surface speed now plus what it
@@ -99,21 +113,21 @@ TimeStepLimits compute_time_step_limits(const SimulationConfig& c) {
       if (smallest[b] == 0.0) continue;
       const Material& mb = c.materials[b];
       const double mass_b = sphere_mass(smallest[b], mb.density);
-      const double t_h = hertz_time(mass_a * mass_b / (mass_a + mass_b),
-                                    smallest[a] * smallest[b] / (smallest[a] + smallest[b]),
-                                    effective_youngs_modulus(ma, mb), 2.0 * v);
+      const double t_h = contact_time(c, a, b, mass_a * mass_b / (mass_a + mass_b),
+                                      smallest[a] * smallest[b] / (smallest[a] + smallest[b]),
+                                      2.0 * v);
       if (t_h < limits.hertz_time) {
         limits.hertz_time = t_h;
-        hertz_from = "Hertz contact time " + format(t_h) + " s of '" + ma.name + "' on '" +
+        hertz_from = contact_time_name(c) + " " + format(t_h) + " s of '" + ma.name + "' on '" +
                      mb.name + "' particles at " + format(2.0 * v) + " m/s";
       }
     }
     for (const WallSpec& w : c.walls) {
       const Material& mw = c.materials[w.wall.material];
-      const double t_h = hertz_time(mass_a, smallest[a], effective_youngs_modulus(ma, mw), v);
+      const double t_h = contact_time(c, a, w.wall.material, mass_a, smallest[a], v);
       if (t_h < limits.hertz_time) {
         limits.hertz_time = t_h;
-        hertz_from = "Hertz contact time " + format(t_h) + " s of '" + ma.name + "' on " + w.name +
+        hertz_from = contact_time_name(c) + " " + format(t_h) + " s of '" + ma.name + "' on " + w.name +
                      " of '" + mw.name + "' at " + format(v) + " m/s";
       }
     }

@@ -1,12 +1,12 @@
-// Time-step limits of the Hertz-Mindlin contact model, checked before a run.
+// Time-step limits of the contact model, checked before a run.
 //
 //   Rayleigh time (Li, Xu & Thornton, Powder Technol. 160 (2005) 219; as in LIGGGHTS):
 //     T_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766),  G = E / (2 (1 + nu)),
 //     for the smallest grain of each particle material.
-//   Hertz contact duration of an elastic impact (Johnson, Contact Mechanics, CUP 1985, ch. 11):
-//     t_H = 2.87 (m*^2 / (R* E*^2 v))^(1/5),
-//     for each material pair that can touch (particle-particle and particle-wall, smallest grains),
-//     at the largest impact speed v expected: the fastest particle surface (|v| + |w| r) plus the
+//   Contact duration t_H of the normal model (its contact_time, kernels/contact/contact_models.h;
+//     for hertz the elastic impact, Johnson, Contact Mechanics, CUP 1985, ch. 11:
+//     t_H = 2.87 (m*^2 / (R* E*^2 v))^(1/5)), for each material pair that can touch
+//     (particle-particle and particle-wall, smallest grains), at the largest impact speed v expected: the fastest particle surface (|v| + |w| r) plus the
 //     speed gained by falling across the domain, sqrt(2 sum_k |g_k| L_k); twice that between two
 //     particles. Without gravity and with everything at rest there are no impacts: t_H = inf.
 //   Bond critical time step (Guo et al. 2013, with their damping beta):
@@ -26,7 +26,8 @@ constexpr double kHertzFraction = 1.0 / 20.0;
 
 struct TimeStepLimits {
   double rayleigh_time;       // s, smallest over particle materials (inf without particles)
-  double hertz_time;          // s, smallest over touching pairs (inf without impacts)
+  double hertz_time;          // s, smallest contact time of the normal model over touching
+                              // pairs (inf without impacts); the name is summary.json's key
   double bond_time;           // s, the smallest bond critical time step (inf without bonds)
   double dt_max_recommended;  // s, min(kRayleighFraction T_R, kHertzFraction t_H, dt_c)
   std::string limiting;       // which bound sets dt_max_recommended, for messages

@@ -461,12 +461,19 @@ void read_domain(const Table& root, SimulationConfig& config) {
   read_box(domain, "domain.min", config.domain_min, config.domain_max);
 }
 
+// The index of v among a model registry's names (kernels/contact/contact_models.h).
+template <std::size_t N>
+std::size_t model_choice(const Value& v, const char* const (&names)[N]) {
+  return choice(v, std::vector<std::string>(names, names + N));
+}
+
 void read_contact(const Table& root, SimulationConfig& config) {
-  const auto contact = root.optional_table("contact", {"rolling"});
-  const auto rolling = contact ? contact->find("rolling") : std::nullopt;
-  if (!rolling) return;
-  const RollingModel models[] = {RollingModel::none, RollingModel::cdt, RollingModel::epsd2};
-  config.rolling = models[choice(*rolling, {"none", "cdt", "epsd2"})];
+  const auto contact = root.optional_table("contact", {"normal", "rolling"});
+  if (!contact) return;
+  if (const auto normal = contact->find("normal"))
+    config.normal = static_cast<NormalModel>(model_choice(*normal, kNormalModelNames));
+  if (const auto rolling = contact->find("rolling"))
+    config.rolling = static_cast<RollingModel>(model_choice(*rolling, kRollingModelNames));
 }
 
 void read_materials(const Table& root, SimulationConfig& config) {

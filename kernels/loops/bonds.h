@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "kernels/core/device_array.h"
-#include "kernels/contact/hertz_mindlin.h"
+#include "kernels/contact/tangential_history.h"
 #include "kernels/neighbor/neighbor_list.h"
 #include "kernels/core/particles.h"
 #include "kernels/core/vec3.h"

@@ -5,16 +5,16 @@
 //   R* = r_i r_j/(r_i + r_j), m* = m_i m_j/(m_i + m_j),
 //   lever arms c_i = r_i - d/2, c_j = r_j - d/2 (centre to contact point),
 //   contact-point relative velocity v = v_i - v_j - (c_i w_i + c_j w_j) x n,
-//   force on i F = F_n n + F_t (kernels/contact/hertz_mindlin.h), on j -F,
-//   torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r (kernels/contact/rolling_resistance.h).
+//   force on i F = F_n n + F_t, on j -F, torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r
+//   (F_n, F_t, M_r: the contact law, kernels/contact/contact_models.h).
 // The owner's share goes straight into its force/torque; the partner's share is written at the
 // slot's place in the reverse list (near slots) or at its contact (far slots that claimed one,
 // kernels/neighbor/neighbor_list.h) and summed per particle in kernels/loops/force_assembly.h; a slot not in
 // contact holds a zero share there. The CPU kernel adds a near slot's partner share straight
 // into the partner's force instead, where one thread writes all of them (direct_sum). A far slot that starts to touch is only marked by the
 // kernel (it has no contact storage yet); the contacts are claimed after it
-// (NeighborList::claim_far_contacts) and start_far_contacts computes their forces. Templated on the rolling model so a
-// scene pays only for the model it uses, and on HasBonds: pairs joined by an intact bond get no
+// (NeighborList::claim_far_contacts) and start_far_contacts computes their forces. Templated on the contact law (normal and rolling
+// model, kernels/contact/contact_models.h) so a scene pays only for the models it uses, and on HasBonds: pairs joined by an intact bond get no
 // contact force (the bond carries them, kernels/loops/bonds.h); once it breaks they collide normally.
 //
 // Two loop structures over the same contact law (pair_contact_force), chosen per target:
@@ -30,11 +30,9 @@
 #include <cstdint>
 
 #include "kernels/loops/bonds.h"
-#include "kernels/contact/contact_params.h"
-#include "kernels/contact/hertz_mindlin.h"
+#include "kernels/contact/contact_models.h"
 #include "kernels/neighbor/neighbor_list.h"
 #include "kernels/core/particles.h"
-#include "kernels/contact/rolling_resistance.h"
 
 namespace odem {
 
@@ -64,7 +62,7 @@ struct PairContactResult {
 // The contact law of contact c (owner i, partner j, d = x_i - x_j, rsq = |d|^2 < (r_i + r_j)^2):
 // advances its springs and returns the force and torques. Always inlined: the CPU batch
 // loop vectorises only with the body in place.
-template <RollingModel Rolling>
+template <class Law>
 ODEM_ALWAYS_INLINE PairContactResult pair_contact_force(const ParticleView p, int i, int j,
                                                         int c, Vec3 d, double rsq,
                                                         const PairHistoryView h,
@@ -84,20 +82,19 @@ ODEM_ALWAYS_INLINE PairContactResult pair_contact_force(const ParticleView p, in
                      cross(ci * wi + cj * wj, nrm);
   const PairParams& pp = params[p.material[i] * n_materials + p.material[j]];
 
-  Vec3 shear{h.shear_x[c], h.shear_y[c], h.shear_z[c]};
-  const HertzMindlinResult hm =
-      hertz_mindlin_force(nrm, overlap, v_rel, r_eff, m_eff, pp, dt, shear);
-  h.shear_x[c] = shear.x; h.shear_y[c] = shear.y; h.shear_z[c] = shear.z;
+  const double mr2_eff = reduced_rolling_inertia(p.inv_mass[i], ri, p.inv_mass[j], rj);
 
+  Vec3 shear{h.shear_x[c], h.shear_y[c], h.shear_z[c]};
   Vec3 roll{h.roll_x[c], h.roll_y[c], h.roll_z[c]};
-  const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi - wj, r_eff, hm.fn, hm.k_t,
-                                                      pp.rolling_friction, dt, roll);
-  if constexpr (Rolling == RollingModel::epsd2) {
+  const ContactForce cf = contact_law<Law>(nrm, overlap, v_rel, wi - wj, r_eff, m_eff, mr2_eff,
+                                           pp, dt, shear, roll);
+  h.shear_x[c] = shear.x; h.shear_y[c] = shear.y; h.shear_z[c] = shear.z;
+  if constexpr (Law::Rolling::has_spring) {
     h.roll_x[c] = roll.x; h.roll_y[c] = roll.y; h.roll_z[c] = roll.z;
   }
 
-  const Vec3 n_x_ft = cross(nrm, hm.ft);
-  return {hm.fn * nrm + hm.ft, m_r - ci * n_x_ft, -cj * n_x_ft - m_r};
+  const Vec3 n_x_ft = cross(nrm, cf.ft);
+  return {cf.fn * nrm + cf.ft, cf.m_r - ci * n_x_ft, -cj * n_x_ft - cf.m_r};
 }
 
 inline void store_partner_share(const PartnerShareView& share, int q, Vec3 f, Vec3 t_j) {
@@ -139,7 +136,7 @@ inline bool particles_overlap(const ParticleView& p, int i, int j) {
 
 // Slot s (owner i, partner j) with contact c and share place q, one at a time: a contact that
 // goes on is advanced (pc: its force), one that just ended is cleared. Returns whether it touches.
-template <RollingModel Rolling, bool HasBonds>
+template <class Law, bool HasBonds>
 inline bool slot_contact(const ParticleView p, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
@@ -154,7 +151,7 @@ inline bool slot_contact(const ParticleView p, const PairHistoryView h,
     }
     return false;
   }
-  pc = pair_contact_force<Rolling>(p, i, j, c, d, rsq, h, params, n_materials, dt);
+  pc = pair_contact_force<Law>(p, i, j, c, d, rsq, h, params, n_materials, dt);
   store_partner_share(share, q, pc.f, pc.t_j);
   share.touching[c] = 1;
   return true;
@@ -170,7 +167,7 @@ constexpr int kPairBatch = 512;  // slots per window, touching slots per simd pa
 // near slot's contact is s, and its partner torque goes to out[6..8][c] (add_near_share after
 // the simd loop); a far slot's (Far) contact and share are at its contact. A function of its own
 // so that the simd loop calling it holds no local structs (GCC vectorises only then).
-template <RollingModel Rolling, bool Far>
+template <class Law, bool Far>
 ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView nl,
                                       const PairHistoryView h, const PartnerShareView share,
                                       const PairParams* params, int n_materials, double dt, int s,
@@ -179,7 +176,7 @@ ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView n
   const int contact = Far ? nl.far_contact[s - near] : s;
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
   const PairContactResult pc =
-      pair_contact_force<Rolling>(p, i, j, contact, d, dot(d, d), h, params, n_materials, dt);
+      pair_contact_force<Law>(p, i, j, contact, d, dot(d, d), h, params, n_materials, dt);
   out[0][c] = pc.f.x; out[1][c] = pc.f.y; out[2][c] = pc.f.z;
   out[3][c] = pc.t_i.x; out[4][c] = pc.t_i.y; out[5][c] = pc.t_i.z;
   if constexpr (Far) {
@@ -221,7 +218,7 @@ inline void window_overlaps(const ParticleView& p, const NeighborView& nl, int i
 // CPU: the forces of a batch of touching slots (owners batch_owner) in one simd loop, then the
 // owners' shares added to acc (owners from i0) in slot order, and the near slots' partner
 // shares (add_near_share).
-template <RollingModel Rolling, bool Far>
+template <class Law, bool Far>
 ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& nl,
                                      const PairHistoryView& h, const PartnerShareView& share,
                                      const PairParams* params, int n_materials, double dt,
@@ -230,7 +227,7 @@ ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& 
   double out[9][kPairBatch];
 #pragma omp simd
   for (int c = 0; c < count; ++c)
-    batch_contact<Rolling, Far>(p, nl, h, share, params, n_materials, dt, batch[c],
+    batch_contact<Law, Far>(p, nl, h, share, params, n_materials, dt, batch[c],
                                 batch_owner[c], near, c, out);
   for (int c = 0; c < count; ++c) {
     for (int k = 0; k < 6; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
@@ -282,7 +279,7 @@ inline void open_partner_window(const ParticleView& p, const NeighborView& nl, i
 // they are read, not by a memset per block: 3 % of the kernel). Returns how many far slots it
 // marked.
 // Views by value: locals that the byte stores to `touching` cannot alias.
-template <RollingModel Rolling, bool HasBonds>
+template <class Law, bool HasBonds>
 long pair_forces_of_block(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                           const PartnerShareView share, const PairParams* params, int n_materials,
                           const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
@@ -318,7 +315,7 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
       batch_owner[count] = i0 + own[s];
       count += touch;
     }
-    batch_forces<Rolling, false>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
+    batch_forces<Law, false>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
                                  count, 0, i0, acc);
   }
   // The far slots: those with a contact go into the batch (or end), a slot that starts to
@@ -343,7 +340,7 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
         ++wanted;
       }
     }
-    batch_forces<Rolling, true>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
+    batch_forces<Law, true>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
                                 count, near, i0, acc);
   }
   for (int k = i0; k < i1; ++k) {  // near partner shares + own = own + near partner shares
@@ -362,7 +359,7 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const Pai
 #endif
 
 // Returns how many far slots start to touch (marked kStartsContact, kernels/neighbor/neighbor_list.h).
-template <RollingModel Rolling, bool HasBonds>
+template <class Law, bool HasBonds>
 long compute_pair_forces(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt) {
@@ -385,7 +382,7 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
           continue;
         }
         PairContactResult pc;
-        if (!slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
+        if (!slot_contact<Law, HasBonds>(p, h, share, params, n_materials, bond_of_slot,
                                              bond_broken, dt, i, nl.partner[s], s, c,
                                              r == 0 ? nl.rev_pos[s] : c, pc))
           continue;
@@ -404,7 +401,7 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
     double acc[6][kPairBlock] = {};
     for (int i0 = part_first_owner(n, nl.parts, t); i0 < part_end; i0 += kPairBlock) {
       const int i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
-      wanted += pair_forces_of_block<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
+      wanted += pair_forces_of_block<Law, HasBonds>(p, nl, h, share, params, n_materials,
                                                         bond_of_slot, bond_broken, dt, i0, i1,
                                                         part_end, &fetched_to, acc);
     }
@@ -417,7 +414,7 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const Pair
 // (contacts `first` on): their forces, added to the owner's in slot order, after the kernel's
 // and the owner's near partner shares (added here unless the kernel did, direct_sum; the
 // assembly then leaves them out: owns_far_contact 3).
-template <RollingModel Rolling, bool HasBonds>
+template <class Law, bool HasBonds>
 void start_far_contacts(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                         const PartnerShareView share, const PairParams* params, int n_materials,
                         const int32_t* bond_of_slot, const uint8_t* bond_broken, int32_t first,
@@ -439,7 +436,7 @@ void start_far_contacts(const ParticleView p, const NeighborView nl, const PairH
     for (int s = nl.far_start[i]; s < nl.far_start[i + 1]; ++s) {
       const int c = nl.far_contact[s - near];
       PairContactResult pc;
-      if (c < first || !slot_contact<Rolling, HasBonds>(p, h, share, params, n_materials,
+      if (c < first || !slot_contact<Law, HasBonds>(p, h, share, params, n_materials,
                                                         bond_of_slot, bond_broken, dt, i,
                                                         nl.partner[s], s, c, c, pc))
         continue;

@@ -6,7 +6,7 @@
 
 #include "kernels/loops/bonds.h"
 #include "kernels/neighbor/cell_sort.h"
-#include "kernels/contact/contact_params.h"
+#include "kernels/contact/contact_models.h"
 #include "kernels/loops/force_assembly.h"
 #include "kernels/neighbor/neighbor_list.h"
 #include "kernels/core/particles.h"
@@ -125,22 +125,6 @@ inline KineticEnergy kinetic_energy_of(const ParticleView& p, int i) {
           0.5 / p.inv_inertia[i] * (p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i])};
 }
 
-// Elastic energy stored in a contact of the Hertz-Mindlin law (kernels/contact/hertz_mindlin.h) of
-// overlap d, with its tangential spring xi and rolling spring M_r (EPSD2; zero for the others):
-//   normal      int_0^d 4/3 E* sqrt(R*) s^1.5 ds = 2/5 k_n d^2,   k_n = 4/3 E* sqrt(R* d)
-//   tangential  1/2 k_t |xi|^2,                                k_t = 8 G* sqrt(R* d)
-//   rolling     |M_r|^2 / (2 k_r),                             k_r = k_t R*^2
-//               (kernels/contact/rolling_resistance.h)
-inline double contact_elastic_energy(double overlap, double r_eff, const PairParams& pp,
-                                     Vec3 shear, Vec3 roll) {
-  const double sqrt_rd = std::sqrt(r_eff * overlap);
-  const double k_n = (4.0 / 3.0) * pp.e_star * sqrt_rd;
-  const double k_t = 8.0 * pp.g_star * sqrt_rd;
-  const double m2 = dot(roll, roll);
-  return 0.4 * k_n * overlap * overlap + 0.5 * k_t * dot(shear, shear) +
-         (m2 > 0.0 ? 0.5 * m2 / (k_t * r_eff * r_eff) : 0.0);
-}
-
 // Potential energy -m g.(x - c) of particle i in the gravity field g, with g_dot_datum = g.c;
 // zero for a fixed particle.
 inline double gravitational_energy_of(const ParticleView& p, int i, Vec3 g, double g_dot_datum) {
@@ -192,12 +176,14 @@ inline LargestKinetic largest_kinetic_energy(const ParticleView p) {
 // The energy the energy guard watches (host/engine/simulation.cpp), in joules: kinetic, rotational,
 // gravitational (-sum m g.(x - c), c the domain corner lowest along g, so >= 0 inside the domain;
 // g_dot_datum = g.c) and the elastic energy of the touching contacts, pairs and walls (touching
-// flags of the last force evaluation; bonded pairs have none). The bonds' energy is separate.
+// flags of the last force evaluation; bonded pairs have none), of the contact law Law
+// (contact_elastic_energy, kernels/contact/contact_models.h). The bonds' energy is separate.
 struct MechanicalEnergy {
   double kinetic, rotational, gravitational, elastic;
 };
 
-inline MechanicalEnergy particle_and_contact_energy(
+template <class Law>
+MechanicalEnergy particle_and_contact_energy(
     const ParticleView p, const NeighborView nl, const PairHistoryView h, const uint8_t* touching,
     const Wall* walls, const WallListView wl, const PairParams* params,
     int n_materials, Vec3 g, double g_dot_datum) {
@@ -222,7 +208,9 @@ inline MechanicalEnergy particle_and_contact_energy(
         const double rj = p.radius[j];
         const double overlap = ri + rj - norm(xi - load3(p.x, p.y, p.z, j));
         if (overlap <= 0.0) continue;
-        eu += contact_elastic_energy(overlap, ri * rj / (ri + rj), params[row + p.material[j]],
+        eu += contact_elastic_energy<Law>(overlap, ri * rj / (ri + rj),
+                                          reduced_from_inverses(p.inv_mass[i], p.inv_mass[j]),
+                                          params[row + p.material[j]],
                                      Vec3{h.shear_x[c], h.shear_y[c], h.shear_z[c]},
                                      Vec3{h.roll_x[c], h.roll_y[c], h.roll_z[c]});
       }
@@ -233,7 +221,8 @@ inline MechanicalEnergy particle_and_contact_energy(
       Vec3 normal;
       if (!wl.touching[k] || !wall_distance(wall, xi, distance, normal) || distance >= ri)
         continue;
-      eu += contact_elastic_energy(ri - distance, ri, params[row + wall.material],
+      eu += contact_elastic_energy<Law>(ri - distance, ri, reduced_from_inverses(p.inv_mass[i], 0.0),
+                                        params[row + wall.material],
                                    Vec3{wl.shear_x[k], wl.shear_y[k], wl.shear_z[k]},
                                    Vec3{wl.roll_x[k], wl.roll_y[k], wl.roll_z[k]});
     }

@@ -2,9 +2,9 @@
 //
 // For every listed (particle i, wall) pair whose centre distance to the wall surface, d_w (along
 // the unit normal n from the wall to the particle, kernels/core/walls.h), is below r_i: overlap
-// d = r_i - d_w, Hertz-Mindlin with the wall as a body of infinite radius and mass (R* = r_i,
-// m* = m_i, kernels/contact/hertz_mindlin.h), contact point at c_i = r_i - d/2 from the centre, contact-
-// point velocity v = v_i - c_i w_i x n, torque -c_i n x F_t + M_r (kernels/contact/rolling_resistance.h).
+// d = r_i - d_w, the contact law with the wall as a body of infinite radius and mass (R* = r_i,
+// m* = m_i, kernels/contact/contact_models.h), contact point at c_i = r_i - d/2 from the centre,
+// contact-point velocity v = v_i - c_i w_i x n, torque -c_i n x F_t + M_r.
 // Each entry's force and torque are stored with it (zero when not in contact) and added per
 // particle, in wall order, by the force assembly (kernels/loops/force_assembly.h).
 //
@@ -12,10 +12,8 @@
 // and its results are dropped), so the CPU build runs it in SIMD lanes: one wall contact at a time,
 // its chain of square roots and divisions would stall on their latency.
 #pragma once
-#include "kernels/contact/contact_params.h"
-#include "kernels/contact/hertz_mindlin.h"
+#include "kernels/contact/contact_models.h"
 #include "kernels/core/particles.h"
-#include "kernels/contact/rolling_resistance.h"
 #include "kernels/neighbor/wall_list.h"
 #include "kernels/core/walls.h"
 
@@ -29,7 +27,7 @@ inline Vec3 kept_if(bool keep, Vec3 v) {
 }
 
 // Entry k: its contact, springs, touching flag and force/torque.
-template <RollingModel Rolling>
+template <class Law>
 ODEM_ALWAYS_INLINE void wall_entry_force(const ParticleView p, const Wall* walls,
                                          const WallListView wl, const PairParams* params,
                                          int n_materials, double dt, int k) {
@@ -46,18 +44,17 @@ ODEM_ALWAYS_INLINE void wall_entry_force(const ParticleView p, const Wall* walls
   const Vec3 v_rel = load3(p.vx, p.vy, p.vz, i) - ci * cross(wi, nrm);
   const double inv_m = p.inv_mass[i];
   const PairParams& pp = params[p.material[i] * n_materials + wall.material];
+  const double m_eff = inv_m > 0.0 ? 1.0 / inv_m : 0.0;
   Vec3 shear = load3(wl.shear_x, wl.shear_y, wl.shear_z, k);
-  const HertzMindlinResult c = hertz_mindlin_force(
-      nrm, overlap, v_rel, ri, inv_m > 0.0 ? 1.0 / inv_m : 0.0, pp, dt, shear);
   Vec3 roll = load3(wl.roll_x, wl.roll_y, wl.roll_z, k);
-  const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi, ri, c.fn, c.k_t,
-                                                      pp.rolling_friction, dt, roll);
+  const ContactForce c = contact_law<Law>(nrm, overlap, v_rel, wi, ri, m_eff, ri * ri * m_eff,
+                                          pp, dt, shear, roll);
   store3(wl.shear_x, wl.shear_y, wl.shear_z, k, kept_if(touching, shear));
-  if constexpr (Rolling == RollingModel::epsd2)
+  if constexpr (Law::Rolling::has_spring)
     store3(wl.roll_x, wl.roll_y, wl.roll_z, k, kept_if(touching, roll));
   wl.touching[k] = touching;
   store3(wl.fx, wl.fy, wl.fz, k, kept_if(touching, c.fn * nrm + c.ft));
-  store3(wl.tx, wl.ty, wl.tz, k, kept_if(touching, m_r - ci * cross(nrm, c.ft)));
+  store3(wl.tx, wl.ty, wl.tz, k, kept_if(touching, c.m_r - ci * cross(nrm, c.ft)));
 }
 ODEM_DEVICE_END
 
@@ -65,27 +62,27 @@ ODEM_DEVICE_END
 constexpr int kWallBlock = 512;  // entries per block on the CPU
 
 // CPU: entries k0 .. k1 in one simd loop (views by value: locals the byte stores cannot alias).
-template <RollingModel Rolling>
+template <class Law>
 void wall_forces_of_block(const ParticleView p, const Wall* walls, const WallListView wl,
                           const PairParams* params, int n_materials, double dt, int k0, int k1) {
 #pragma omp simd
-  for (int k = k0; k < k1; ++k) wall_entry_force<Rolling>(p, walls, wl, params, n_materials, dt, k);
+  for (int k = k0; k < k1; ++k) wall_entry_force<Law>(p, walls, wl, params, n_materials, dt, k);
 }
 #endif
 
-template <RollingModel Rolling>
+template <class Law>
 void compute_wall_forces(const ParticleView p, const Wall* walls, const WallListView wl,
                          long entries, const PairParams* params, int n_materials, double dt) {
   const int m = static_cast<int>(entries);
 #if defined(ODEM_OFFLOAD_DEVICE)
   ODEM_FOR(p, walls, wl, params)
-  for (int k = 0; k < m; ++k) wall_entry_force<Rolling>(p, walls, wl, params, n_materials, dt, k);
+  for (int k = 0; k < m; ++k) wall_entry_force<Law>(p, walls, wl, params, n_materials, dt, k);
 #else
   const int n_blocks = (m + kWallBlock - 1) / kWallBlock;
 #pragma omp parallel for schedule(static)
   for (int b = 0; b < n_blocks; ++b) {
     const int k0 = b * kWallBlock, k1 = k0 + kWallBlock < m ? k0 + kWallBlock : m;
-    wall_forces_of_block<Rolling>(p, walls, wl, params, n_materials, dt, k0, k1);
+    wall_forces_of_block<Law>(p, walls, wl, params, n_materials, dt, k0, k1);
   }
 #endif
 }

@@ -1,0 +1,40 @@
+// Rolling model `epsd2` (elastic-plastic spring), as LIGGGHTS-PUBLIC 3.8
+// src/rolling_model_epsd2.h (Ai, Chen, Rotter & Ooi, Powder Technol. 206 (2011) 269, model C
+// without its viscous part). omega_r is the rolling part of the relative angular velocity,
+// omega_rel with its component along n removed (twisting is not rolling):
+//
+//   M_r += -k_r omega_r dt (M_r first turned into the current tangent plane, keeping its length),
+//   k_r = k_t R*^2,  |M_r| <= mu_r R* |F_n|   (on particle i; j receives -M_r)
+//   stored energy |M_r|^2 / (2 k_r)
+//
+// The interface every rolling model has is described in kernels/contact/contact_models.h.
+#pragma once
+#include "kernels/contact/contact_params.h"
+#include "kernels/contact/tangential_history.h"
+
+ODEM_DEVICE_BEGIN
+namespace odem {
+
+struct Epsd2Rolling {
+  static constexpr bool has_spring = true;  // M_r is kept per contact
+  struct Params {};
+  static Params make_params(const PairInputs&) { return {}; }
+
+  static double stiffness(const Params&, ContactStiffness k, double r_eff, double mu_r) {
+    (void)mu_r;
+    return k.k_t * r_eff * r_eff;
+  }
+
+  static Vec3 torque(const Params& p, const RollingContact& c, double dt, Vec3& spring) {
+    const Vec3 omega_r = c.omega_rel - dot(c.omega_rel, c.n) * c.n;
+    const double m_max = c.mu_r * c.r_eff * std::fabs(c.normal.fn);
+    const double k_r = stiffness(p, {c.normal.k_n, c.normal.k_t}, c.r_eff, c.mu_r);
+    spring = rotate_into_plane(spring, c.n) - (k_r * dt) * omega_r;
+    const double m = norm(spring);
+    if (m > m_max) spring = (m_max / m) * spring;
+    return spring;
+  }
+};
+
+}  // namespace odem
+ODEM_DEVICE_END
