@@ -116,6 +116,7 @@ TEST(CaseFile, BaseCaseReadsAllValues) {
   EXPECT_DOUBLE_EQ(c.domain_min.x, -0.1);
   EXPECT_DOUBLE_EQ(c.domain_max.z, 0.2);
   EXPECT_EQ(c.rolling, RollingModel::epsd2);
+  EXPECT_EQ(c.normal, NormalModel::hertz);  // the default
   EXPECT_DOUBLE_EQ(c.skin, 0.0);
   EXPECT_DOUBLE_EQ(c.contact_pool, 0.125);
   EXPECT_FALSE(c.strict);
@@ -161,6 +162,15 @@ TEST(CaseFile, BaseCaseReadsAllValues) {
   EXPECT_EQ(c.output.track, (std::vector<int64_t>{0, 2}));
   EXPECT_EQ(c.output.track_every, 10);
   EXPECT_DOUBLE_EQ(c.output.progress_every, 0.5);
+}
+
+// [contact] normal = "hooke" with its characteristic velocity (kernels/contact/normal_hooke.h).
+TEST(CaseFile, HookeNormalModelAndCharacteristicVelocity) {
+  const SimulationConfig c = load(with("rolling = \"epsd2\"",
+                                       "normal = \"hooke\"\ncharacteristic_velocity = 2.5\n"
+                                       "rolling = \"epsd2\""));
+  EXPECT_EQ(c.normal, NormalModel::hooke);
+  EXPECT_DOUBLE_EQ(c.characteristic_velocity, 2.5);
 }
 
 TEST(CaseFile, OptionalKeysTakeDefaults) {
@@ -309,6 +319,22 @@ std::vector<BadCase> bad_cases() {
       {"unknown rolling model",
        with("rolling = \"epsd2\"", "rolling = \"epds2\""),
        {"case.toml:10:1: contact.rolling = \"epds2\": unknown value; did you mean 'epsd2'?"}},
+      {"unknown normal model",
+       with("rolling = \"epsd2\"", "normal = \"hook\"\nrolling = \"epsd2\""),
+       {"case.toml:10:1: contact.normal = \"hook\": unknown value; did you mean 'hooke'?"}},
+      {"normal model far from every choice",
+       with("rolling = \"epsd2\"", "normal = \"linear\"\nrolling = \"epsd2\""),
+       {"contact.normal = \"linear\": unknown value (expected one of: 'hertz', 'hooke')"}},
+      {"hooke without its characteristic velocity",
+       with("rolling = \"epsd2\"", "normal = \"hooke\"\nrolling = \"epsd2\""),
+       {"contact: missing required key 'characteristic_velocity' (contact.normal is \"hooke\")"}},
+      {"hooke's characteristic velocity below LIGGGHTS' 1e-2 m/s",
+       with("rolling = \"epsd2\"",
+            "normal = \"hooke\"\ncharacteristic_velocity = 0.001\nrolling = \"epsd2\""),
+       {"contact.characteristic_velocity = 0.001: must be >= 0.01"}},
+      {"characteristic velocity with hertz",
+       with("rolling = \"epsd2\"", "characteristic_velocity = 1.0\nrolling = \"epsd2\""),
+       {"contact.characteristic_velocity = 1: applies only to contact.normal = \"hooke\""}},
       {"Young's modulus <= 0",
        with("youngs_modulus = 1e8", "youngs_modulus = 0"),
        {"case.toml:13:1: material[0].youngs_modulus = 0: must be > 0"}},

@@ -131,6 +131,7 @@ struct SimulationConfig {
   Vec3 domain_min{0, 0, 0}, domain_max{0, 0, 0};
   // The contact law ([contact] normal / rolling, kernels/contact/contact_models.h).
   NormalModel normal = NormalModel::hertz;
+  double characteristic_velocity = 0.0;  // m/s, hooke's stiffness (0: not hooke)
   RollingModel rolling = RollingModel::none;
   double skin = 0.0;            // m; 0 = 0.1 * largest diameter
   // Contact storage reserved at a neighbour build for the pairs not touching then that start to

@@ -29,13 +29,13 @@ InverseMass particle_inverse_mass(const SimulationConfig& c, std::size_t i) {
 
 PairInputs pair_inputs(const SimulationConfig& config, const Material& a, const Material& b,
                        const MaterialPair& pair) {
-  (void)config;
   PairInputs in{};
   in.e_star = effective_youngs_modulus(a, b);
   in.g_star = effective_shear_modulus(a, b);
   in.restitution = pair.restitution;
   in.friction = pair.friction;
   in.rolling_friction = pair.rolling_friction;
+  in.characteristic_velocity = config.characteristic_velocity;
   return in;
 }
 

@@ -468,10 +468,20 @@ std::size_t model_choice(const Value& v, const char* const (&names)[N]) {
 }
 
 void read_contact(const Table& root, SimulationConfig& config) {
-  const auto contact = root.optional_table("contact", {"normal", "rolling"});
+  const auto contact =
+      root.optional_table("contact", {"normal", "characteristic_velocity", "rolling"});
   if (!contact) return;
   if (const auto normal = contact->find("normal"))
     config.normal = static_cast<NormalModel>(model_choice(*normal, kNormalModelNames));
+  if (config.normal == NormalModel::hooke) {
+    if (!contact->has("characteristic_velocity"))
+      contact->missing("characteristic_velocity", " (contact.normal is \"hooke\")");
+    const Range at_least_1cm_per_s{1e-2};  // LIGGGHTS: characteristicVelocity >= 1e-2 (SI)
+    config.characteristic_velocity =
+        contact->get("characteristic_velocity").number(at_least_1cm_per_s);
+  } else {
+    contact->forbid("characteristic_velocity", "applies only to contact.normal = \"hooke\"");
+  }
   if (const auto rolling = contact->find("rolling"))
     config.rolling = static_cast<RollingModel>(model_choice(*rolling, kRollingModelNames));
 }

@@ -25,6 +25,7 @@
 #pragma once
 #include "kernels/contact/contact_params.h"
 #include "kernels/contact/normal_hertz.h"
+#include "kernels/contact/normal_hooke.h"
 #include "kernels/contact/rolling_cdt.h"
 #include "kernels/contact/rolling_epsd2.h"
 #include "kernels/contact/rolling_none.h"
@@ -32,11 +33,11 @@
 
 namespace odem {
 
-enum class NormalModel { hertz = 0 };
+enum class NormalModel { hertz = 0, hooke = 1 };
 enum class RollingModel { none = 0, cdt = 1, epsd2 = 2 };
 
 // The case reader's words, in enum order (host/scene/case_file.cpp).
-inline constexpr const char* kNormalModelNames[] = {"hertz"};
+inline constexpr const char* kNormalModelNames[] = {"hertz", "hooke"};
 inline constexpr const char* kRollingModelNames[] = {"none", "cdt", "epsd2"};
 
 // The per-material-pair parameters of every registered model, one table entry (indexed by
@@ -50,20 +51,21 @@ struct PairParamsOf : SharedPairParams, Models::Params... {
     return p;
   }
 };
-using PairParams = PairParamsOf<HertzNormal, NoRolling, CdtRolling, Epsd2Rolling>;
+using PairParams = PairParamsOf<HertzNormal, HookeNormal, NoRolling, CdtRolling, Epsd2Rolling>;
 
 // A normal model and a rolling model: the kernels' template parameter.
 template <class Normal_, class Rolling_>
-struct ContactLaw {
+struct ModelPair {
   using Normal = Normal_;
   using Rolling = Rolling_;
 };
 
-// f(ContactLaw<N, R>{}) for the models chosen at run time: the one dispatch from the case's
+// f(ModelPair<N, R>{}) for the models chosen at run time: the one dispatch from the case's
 // choice to the kernels' specialisations.
 template <class F>
 decltype(auto) with_normal_model(NormalModel m, F&& f) {
   switch (m) {
+    case NormalModel::hooke: return f(HookeNormal{});
     case NormalModel::hertz: break;
   }
   return f(HertzNormal{});
@@ -83,7 +85,7 @@ template <class F>
 decltype(auto) with_contact_law(NormalModel normal, RollingModel rolling, F&& f) {
   return with_normal_model(normal, [&](auto n) {
     return with_rolling_model(rolling, [&](auto r) {
-      return f(ContactLaw<decltype(n), decltype(r)>{});
+      return f(ModelPair<decltype(n), decltype(r)>{});
     });
   });
 }

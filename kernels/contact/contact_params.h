@@ -14,6 +14,7 @@ struct PairInputs {
   double restitution;              // [[pair]] restitution e, (0, 1]
   double friction;                 // [[pair]] friction, Coulomb mu
   double rolling_friction;         // [[pair]] rolling_friction, mu_r
+  double characteristic_velocity;  // [contact] characteristic_velocity (m/s; hooke)
 };
 
 // The parameters every model combination uses: the shared tangential history (Coulomb limit,
