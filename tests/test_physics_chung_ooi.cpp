@@ -162,7 +162,7 @@ TEST(ChungOoi, Test2ElasticImpactOnRigidPlaneMagnesiumAlloy) {
 // self-similar in the impact speed, so the restitution does not depend on it.
 // Reference 2: an independent RK4 integration (1e5 substeps per elastic contact time) of the same
 // 1-D equation m* d'' = -k_n d - gamma_n d', k_n = 4/3 E* sqrt(R* d), written out here from the
-// formulas of kernels/contact/hertz_mindlin.h (beta = ln e / sqrt(ln^2 e + pi^2), recomputed here too).
+// formulas of kernels/contact/normal_hertz.h (beta = ln e / sqrt(ln^2 e + pi^2), recomputed here too).
 // The beta(e) formula comes from the linear spring-dashpot; the ratio of the measured to the
 // nominal e is printed (measured: RK4 gives e/e_nominal = 1 to 1e-7 for e = 0.2..0.98 - the tensile
 // force at the end of the contact is kept, as in LIGGGHTS; the engine is within 1e-3 of nominal,

@@ -1,4 +1,5 @@
-// Rolling resistance (kernels/contact/rolling_resistance.h): a sphere rolling on a plane wall.
+// Rolling resistance (kernels/contact/rolling_cdt.h, rolling_epsd2.h, rolling_none.h): a sphere
+// rolling on a plane wall.
 //
 // Reference (rolling without slip; e.g. Ai, Chen, Rotter & Ooi, Powder Technol. 206 (2011) 269,
 // sec. 2 and the "rolling on a flat surface" test): a resisting torque of constant magnitude

@@ -100,7 +100,7 @@ class Simulation {
   EnergyReport kinetic_energy() const;    // device reduction, two scalars back
   double gravitational_energy() const;    // sum m g.(x) relative to origin, -m g . x (J)
   // What the energy guard watches (J): kinetic + rotational + gravitational (from the domain
-  // corner lowest along g) + elastic energy of the contacts (Hertz normal, tangential and rolling
+  // corner lowest along g) + elastic energy of the contacts (normal, tangential and rolling
   // springs) and of the intact bonds. A few device reductions.
   double total_energy() const;
   // The energy guard's reference: the lowest total_energy() at a check so far (NaN while off).
