@@ -173,6 +173,21 @@ TEST(CaseFile, HookeNormalModelAndCharacteristicVelocity) {
   EXPECT_DOUBLE_EQ(c.characteristic_velocity, 2.5);
 }
 
+// [contact] rolling = "epsd3" with rolling_stiffness, [[pair]] rolling_viscous_damping
+// (kernels/contact/rolling_epsd3.h).
+TEST(CaseFile, Epsd3RollingStiffnessAndViscousDamping) {
+  std::string text = with("rolling = \"epsd2\"", "rolling = \"epsd3\"\nrolling_stiffness = 2.25");
+  text = with("rolling_friction = 0.3\n", "rolling_friction = 0.3\nrolling_viscous_damping = 0.4\n",
+              text);
+  text = with("rolling_friction = 0.2\n", "rolling_friction = 0.2\nrolling_viscous_damping = 0.0\n",
+              text);
+  const SimulationConfig c = load(text);
+  EXPECT_EQ(c.rolling, RollingModel::epsd3);
+  EXPECT_DOUBLE_EQ(c.rolling_stiffness, 2.25);
+  EXPECT_DOUBLE_EQ(c.pairs[0].rolling_viscous_damping, 0.4);
+  EXPECT_DOUBLE_EQ(c.pairs[1].rolling_viscous_damping, 0.0);
+}
+
 TEST(CaseFile, OptionalKeysTakeDefaults) {
   std::string text = with("name = \"base\"\n", "");
   text = with("[contact]\nrolling = \"epsd2\"\n", "", text);
@@ -335,6 +350,21 @@ std::vector<BadCase> bad_cases() {
       {"characteristic velocity with hertz",
        with("rolling = \"epsd2\"", "characteristic_velocity = 1.0\nrolling = \"epsd2\""),
        {"contact.characteristic_velocity = 1: applies only to contact.normal = \"hooke\""}},
+      {"epsd3 without its rolling stiffness",
+       with("rolling = \"epsd2\"", "rolling = \"epsd3\""),
+       {"contact: missing required key 'rolling_stiffness' (contact.rolling is \"epsd3\")"}},
+      {"epsd3's rolling stiffness below LIGGGHTS' 1",
+       with("rolling = \"epsd2\"", "rolling = \"epsd3\"\nrolling_stiffness = 0.5"),
+       {"contact.rolling_stiffness = 0.5: must be >= 1"}},
+      {"rolling stiffness with epsd2",
+       with("rolling = \"epsd2\"", "rolling = \"epsd2\"\nrolling_stiffness = 2.0"),
+       {"contact.rolling_stiffness = 2: applies only to contact.rolling = \"epsd3\""}},
+      {"epsd3 without the pair's rolling viscous damping",
+       with("rolling = \"epsd2\"", "rolling = \"epsd3\"\nrolling_stiffness = 2.0"),
+       {"pair[0]: missing required key 'rolling_viscous_damping' (contact.rolling is \"epsd3\")"}},
+      {"rolling viscous damping with epsd2",
+       with("rolling_friction = 0.3\n", "rolling_friction = 0.3\nrolling_viscous_damping = 0.1\n"),
+       {"pair[0].rolling_viscous_damping = 0.1: applies only to contact.rolling = \"epsd3\""}},
       {"Young's modulus <= 0",
        with("youngs_modulus = 1e8", "youngs_modulus = 0"),
        {"case.toml:13:1: material[0].youngs_modulus = 0: must be > 0"}},

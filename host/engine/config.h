@@ -24,6 +24,7 @@ struct MaterialPair {
   double restitution = 1.0;     // (0, 1]
   double friction = 0.0;        // Coulomb mu >= 0
   double rolling_friction = 0.0;
+  double rolling_viscous_damping = 0.0;  // eta_r of rolling epsd3
 };
 
 struct WallSpec {
@@ -133,6 +134,7 @@ struct SimulationConfig {
   NormalModel normal = NormalModel::hertz;
   double characteristic_velocity = 0.0;  // m/s, hooke's stiffness (0: not hooke)
   RollingModel rolling = RollingModel::none;
+  double rolling_stiffness = 0.0;  // k_rs of rolling epsd3 (0: not epsd3)
   double skin = 0.0;            // m; 0 = 0.1 * largest diameter
   // Contact storage reserved at a neighbour build for the pairs not touching then that start to
   // touch before the next one, as a fraction of the pairs touching at the build; it grows when

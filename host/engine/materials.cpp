@@ -36,6 +36,8 @@ PairInputs pair_inputs(const SimulationConfig& config, const Material& a, const 
   in.friction = pair.friction;
   in.rolling_friction = pair.rolling_friction;
   in.characteristic_velocity = config.characteristic_velocity;
+  in.rolling_viscous_damping = pair.rolling_viscous_damping;
+  in.rolling_stiffness = config.rolling_stiffness;
   return in;
 }
 

@@ -469,7 +469,8 @@ std::size_t model_choice(const Value& v, const char* const (&names)[N]) {
 
 void read_contact(const Table& root, SimulationConfig& config) {
   const auto contact =
-      root.optional_table("contact", {"normal", "characteristic_velocity", "rolling"});
+      root.optional_table("contact", {"normal", "characteristic_velocity", "rolling",
+                                      "rolling_stiffness"});
   if (!contact) return;
   if (const auto normal = contact->find("normal"))
     config.normal = static_cast<NormalModel>(model_choice(*normal, kNormalModelNames));
@@ -484,6 +485,14 @@ void read_contact(const Table& root, SimulationConfig& config) {
   }
   if (const auto rolling = contact->find("rolling"))
     config.rolling = static_cast<RollingModel>(model_choice(*rolling, kRollingModelNames));
+  if (config.rolling == RollingModel::epsd3) {
+    if (!contact->has("rolling_stiffness"))
+      contact->missing("rolling_stiffness", " (contact.rolling is \"epsd3\")");
+    const Range at_least_1{1.0};  // LIGGGHTS: rollingStiffness >= 1 (SI)
+    config.rolling_stiffness = contact->get("rolling_stiffness").number(at_least_1);
+  } else {
+    contact->forbid("rolling_stiffness", "applies only to contact.rolling = \"epsd3\"");
+  }
 }
 
 void read_materials(const Table& root, SimulationConfig& config) {
@@ -504,7 +513,8 @@ void read_materials(const Table& root, SimulationConfig& config) {
 
 void read_pairs(const Table& root, SimulationConfig& config) {
   const auto tables =
-      root.tables("pair", {"materials", "restitution", "friction", "rolling_friction"});
+      root.tables("pair", {"materials", "restitution", "friction", "rolling_friction",
+                           "rolling_viscous_damping"});
   for (std::size_t i = 0; i < tables.size(); ++i) {
     const Table& t = tables[i];
     const Value names = t.get("materials");
@@ -522,6 +532,13 @@ void read_pairs(const Table& root, SimulationConfig& config) {
     if (config.rolling != RollingModel::none && !t.has("rolling_friction"))
       t.missing("rolling_friction", " (contact.rolling is not \"none\")");
     p.rolling_friction = t.number_or("rolling_friction", 0.0, kNonNegative);
+    if (config.rolling == RollingModel::epsd3) {
+      if (!t.has("rolling_viscous_damping"))
+        t.missing("rolling_viscous_damping", " (contact.rolling is \"epsd3\")");
+      p.rolling_viscous_damping = t.get("rolling_viscous_damping").number(kNonNegative);
+    } else {
+      t.forbid("rolling_viscous_damping", "applies only to contact.rolling = \"epsd3\"");
+    }
     config.pairs.push_back(p);
   }
 }

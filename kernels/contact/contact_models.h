@@ -28,17 +28,18 @@
 #include "kernels/contact/normal_hooke.h"
 #include "kernels/contact/rolling_cdt.h"
 #include "kernels/contact/rolling_epsd2.h"
+#include "kernels/contact/rolling_epsd3.h"
 #include "kernels/contact/rolling_none.h"
 #include "kernels/contact/tangential_history.h"
 
 namespace odem {
 
 enum class NormalModel { hertz = 0, hooke = 1 };
-enum class RollingModel { none = 0, cdt = 1, epsd2 = 2 };
+enum class RollingModel { none = 0, cdt = 1, epsd2 = 2, epsd3 = 3 };
 
 // The case reader's words, in enum order (host/scene/case_file.cpp).
 inline constexpr const char* kNormalModelNames[] = {"hertz", "hooke"};
-inline constexpr const char* kRollingModelNames[] = {"none", "cdt", "epsd2"};
+inline constexpr const char* kRollingModelNames[] = {"none", "cdt", "epsd2", "epsd3"};
 
 // The per-material-pair parameters of every registered model, one table entry (indexed by
 // material_a * n_materials + material_b): each model reads its own Params base.
@@ -51,7 +52,8 @@ struct PairParamsOf : SharedPairParams, Models::Params... {
     return p;
   }
 };
-using PairParams = PairParamsOf<HertzNormal, HookeNormal, NoRolling, CdtRolling, Epsd2Rolling>;
+using PairParams = PairParamsOf<HertzNormal, HookeNormal, NoRolling, CdtRolling, Epsd2Rolling,
+                                Epsd3Rolling>;
 
 // A normal model and a rolling model: the kernels' template parameter.
 template <class Normal_, class Rolling_>
@@ -76,6 +78,7 @@ decltype(auto) with_rolling_model(RollingModel m, F&& f) {
   switch (m) {
     case RollingModel::none: return f(NoRolling{});
     case RollingModel::cdt: return f(CdtRolling{});
+    case RollingModel::epsd3: return f(Epsd3Rolling{});
     case RollingModel::epsd2: break;
   }
   return f(Epsd2Rolling{});

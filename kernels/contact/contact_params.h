@@ -15,6 +15,8 @@ struct PairInputs {
   double friction;                 // [[pair]] friction, Coulomb mu
   double rolling_friction;         // [[pair]] rolling_friction, mu_r
   double characteristic_velocity;  // [contact] characteristic_velocity (m/s; hooke)
+  double rolling_viscous_damping;  // [[pair]] rolling_viscous_damping, eta_r (epsd3)
+  double rolling_stiffness;        // [contact] rolling_stiffness, k_rs (epsd3)
 };
 
 // The parameters every model combination uses: the shared tangential history (Coulomb limit,
