@@ -37,6 +37,9 @@ struct Packing {
   ContactLaw law{0.6, 0.5, 0.1};
   RollingModel rolling = RollingModel::epsd2;
   double v_max = 0.0, w_max = 0.0, shear_rate = 0.0;
+  NormalModel normal = NormalModel::hertz;
+  double characteristic_velocity = 0.0;                     // hooke
+  double rolling_stiffness = 0.0, rolling_damping = 0.0;    // epsd3
 };
 
 constexpr double kSqueeze = 0.05;
@@ -50,6 +53,10 @@ SimulationConfig packing_scene(const Packing& p) {
   SimulationConfig c = empty_scene(kDt, lo - margin, hi + margin, {0, 0, 0}, p.rolling);
   const int mat = add_material(c, soft_grain());
   set_contact(c, mat, mat, p.law);
+  c.normal = p.normal;
+  c.characteristic_velocity = p.characteristic_velocity;
+  c.rolling_stiffness = p.rolling_stiffness;
+  c.pairs.back().rolling_viscous_damping = p.rolling_damping;
   add_box_walls(c, lo, hi, mat);
   add_dense_packing(c.particles, mat, p.n, p.n, p.n, kSpacing, {0, 0, 0}, 0.015e-3, 0.3e-3, 0.7e-3,
                     0.02e-3, kSqueeze, p.seed);
@@ -243,6 +250,24 @@ TEST(Neighbors, ForcesWithMotionMatchBruteForceEveryRollingModel) {
                        : m == RollingModel::cdt ? "moving, cdt"
                                                 : "moving, epsd2";
     check_one_step_forces(p, name);
+  }
+}
+
+// The same for the contact models added behind the interface (kernels/contact/contact_models.h):
+// the kernels' hooke (V = 1 m/s) with epsd3 (k_rs = 2.25, eta_r = 0.3) and with cdt equal the
+// brute-force contact_law.
+TEST(Neighbors, ForcesWithMotionMatchBruteForceHooke) {
+  for (RollingModel m : {RollingModel::cdt, RollingModel::epsd3}) {
+    Packing p;
+    p.seed = 3;
+    p.normal = NormalModel::hooke;
+    p.characteristic_velocity = 1.0;
+    p.rolling = m;
+    p.rolling_stiffness = 2.25;
+    p.rolling_damping = m == RollingModel::epsd3 ? 0.3 : 0.0;
+    p.v_max = 0.2;
+    p.w_max = 300.0;
+    check_one_step_forces(p, m == RollingModel::cdt ? "moving, hooke cdt" : "moving, hooke epsd3");
   }
 }
 
