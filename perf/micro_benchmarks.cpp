@@ -175,11 +175,11 @@ class Scene {
   // index by global id, the bond of each slot.
   void build_lists() { engine_.build_lists(/*carry_history=*/true); }
 
-  template <RollingModel R, bool HasBonds>
-  void pair_forces() { engine_.pair_forces<R, HasBonds>(engine_.config().dt); }
+  template <class Law, bool HasBonds>
+  void pair_forces() { engine_.pair_forces<Law, HasBonds>(engine_.config().dt); }
   long bond_forces() { return engine_.bond_forces(engine_.config().dt); }
-  template <RollingModel R>
-  void wall_forces() { engine_.wall_forces<R>(engine_.config().dt); }
+  template <class Law>
+  void wall_forces() { engine_.wall_forces<Law>(engine_.config().dt); }
   // The force assembly with the kick of dt = 0: the state stays as it is.
   template <bool HasWalls, bool HasBonds>
   void assemble() { engine_.assemble<HasWalls, HasBonds>(0.0); }
@@ -237,7 +237,12 @@ void add_pair(const std::string& what, const std::string& kernel, SceneOptions o
 }
 
 void register_benchmarks(const SceneOptions& bed) {
-  using R = RollingModel;
+  // The contact laws benchmarked: Hertz with each rolling model (kernels/contact/contact_models.h).
+  struct R {
+    using none = ModelPair<HertzNormal, NoRolling>;
+    using cdt = ModelPair<HertzNormal, CdtRolling>;
+    using epsd2 = ModelPair<HertzNormal, Epsd2Rolling>;
+  };
   SceneOptions impact = bed;
   impact.projectile = true;
   SceneOptions no_walls = bed;

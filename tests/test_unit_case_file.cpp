@@ -34,6 +34,7 @@ TEST(CaseFile, BaseCaseReadsAllValues) {
   EXPECT_DOUBLE_EQ(c.domain_min.x, -0.1);
   EXPECT_DOUBLE_EQ(c.domain_max.z, 0.2);
   EXPECT_EQ(c.rolling, RollingModel::epsd2);
+  EXPECT_EQ(c.normal, NormalModel::hertz);  // the default
   EXPECT_DOUBLE_EQ(c.skin, 0.0);
   EXPECT_DOUBLE_EQ(c.contact_pool, 0.125);
   EXPECT_FALSE(c.strict);
@@ -79,6 +80,30 @@ TEST(CaseFile, BaseCaseReadsAllValues) {
   EXPECT_EQ(c.output.track, (std::vector<int64_t>{0, 2}));
   EXPECT_EQ(c.output.track_every, 10);
   EXPECT_DOUBLE_EQ(c.output.progress_every, 0.5);
+}
+
+// [contact] normal = "hooke" with its characteristic velocity (kernels/contact/normal_hooke.h).
+TEST(CaseFile, HookeNormalModelAndCharacteristicVelocity) {
+  const SimulationConfig c = load(with("rolling = \"epsd2\"",
+                                       "normal = \"hooke\"\ncharacteristic_velocity = 2.5\n"
+                                       "rolling = \"epsd2\""));
+  EXPECT_EQ(c.normal, NormalModel::hooke);
+  EXPECT_DOUBLE_EQ(c.characteristic_velocity, 2.5);
+}
+
+// [contact] rolling = "epsd3" with rolling_stiffness, [[pair]] rolling_viscous_damping
+// (kernels/contact/rolling_epsd3.h).
+TEST(CaseFile, Epsd3RollingStiffnessAndViscousDamping) {
+  std::string text = with("rolling = \"epsd2\"", "rolling = \"epsd3\"\nrolling_stiffness = 2.25");
+  text = with("rolling_friction = 0.3\n", "rolling_friction = 0.3\nrolling_viscous_damping = 0.4\n",
+              text);
+  text = with("rolling_friction = 0.2\n", "rolling_friction = 0.2\nrolling_viscous_damping = 0.0\n",
+              text);
+  const SimulationConfig c = load(text);
+  EXPECT_EQ(c.rolling, RollingModel::epsd3);
+  EXPECT_DOUBLE_EQ(c.rolling_stiffness, 2.25);
+  EXPECT_DOUBLE_EQ(c.pairs[0].rolling_viscous_damping, 0.4);
+  EXPECT_DOUBLE_EQ(c.pairs[1].rolling_viscous_damping, 0.0);
 }
 
 TEST(CaseFile, OptionalKeysTakeDefaults) {

@@ -5,7 +5,7 @@
 // ~1 contact per sphere, overlaps up to 0.3 R*), in a box of six planes that the outer layer
 // overlaps. References:
 //   - contacts: an O(N^2) scan of all pairs and all (wall, particle) pairs;
-//   - forces: the contact laws of kernels/contact/hertz_mindlin.h and kernels/contact/rolling_resistance.h
+//   - forces: the contact law of kernels/contact/contact_models.h (contact_law)
 //     evaluated directly for every touching pair and wall on the host, with the conventions of
 //     kernels/loops/pair_forces.h and kernels/loops/force_assembly.h, summed per particle;
 //   - contact history: the same run with a forced re-sort before every step;
@@ -18,9 +18,7 @@
 #include <random>
 #include <vector>
 
-#include "kernels/contact/contact_params.h"
-#include "kernels/contact/hertz_mindlin.h"
-#include "kernels/contact/rolling_resistance.h"
+#include "kernels/contact/contact_models.h"
 #include "kernels/neighbor/neighbor_view.h"
 #include "physics_helpers.h"
 
@@ -40,6 +38,9 @@ struct Packing {
   ContactLaw law{0.6, 0.5, 0.1};
   RollingModel rolling = RollingModel::epsd2;
   double v_max = 0.0, w_max = 0.0, shear_rate = 0.0;
+  NormalModel normal = NormalModel::hertz;
+  double characteristic_velocity = 0.0;                     // hooke
+  double rolling_stiffness = 0.0, rolling_damping = 0.0;    // epsd3
 };
 
 constexpr double kSqueeze = 0.05;
@@ -53,6 +54,10 @@ SimulationConfig packing_scene(const Packing& p) {
   SimulationConfig c = empty_scene(kDt, lo - margin, hi + margin, {0, 0, 0}, p.rolling);
   const int mat = add_material(c, soft_grain());
   set_contact(c, mat, mat, p.law);
+  c.normal = p.normal;
+  c.characteristic_velocity = p.characteristic_velocity;
+  c.rolling_stiffness = p.rolling_stiffness;
+  c.pairs.back().rolling_viscous_damping = p.rolling_damping;
   add_box_walls(c, lo, hi, mat);
   add_dense_packing(c.particles, mat, p.n, p.n, p.n, kSpacing, {0, 0, 0}, 0.015e-3, 0.3e-3, 0.7e-3,
                     0.02e-3, kSqueeze, p.seed);
@@ -78,7 +83,7 @@ struct BruteForce {
   std::vector<double> scale_f, scale_t;
 };
 
-template <RollingModel Rolling>
+template <class Law>
 BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v,
                               const std::vector<Vec3>& w, const SimulationConfig& c, double dt) {
   const std::vector<PairParams> table = build_pair_table(c);
@@ -98,11 +103,11 @@ BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v
     const double ci = ri - 0.5 * pc.overlap, cj = rj - 0.5 * pc.overlap;
     const Vec3 v_rel = v[i] - v[j] - cross(ci * w[i] + cj * w[j], pc.n);
     const PairParams& pp = table[s.material[i] * nm + s.material[j]];
+    const double mr2_eff = 1.0 / (1.0 / (mass(i) * ri * ri) + 1.0 / (mass(j) * rj * rj));
     Vec3 shear{0, 0, 0}, roll{0, 0, 0};
-    const HertzMindlinResult h =
-        hertz_mindlin_force(pc.n, pc.overlap, v_rel, r_eff, m_eff, pp, dt, shear);
-    const Vec3 m_r = rolling_resistance_torque<Rolling>(pc.n, w[i] - w[j], r_eff, h.fn, h.k_t,
-                                                        pp.rolling_friction, dt, roll);
+    const ContactForce h = contact_law<Law>(pc.n, pc.overlap, v_rel, w[i] - w[j], r_eff, m_eff,
+                                            mr2_eff, pp, dt, shear, roll);
+    const Vec3 m_r = h.m_r;
     const Vec3 f = h.fn * pc.n + h.ft;
     const Vec3 nxft = cross(pc.n, h.ft);
     b.force[i] += f;
@@ -121,10 +126,9 @@ BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v
     const Vec3 v_rel = v[i] - ci * cross(w[i], wc.n);
     const PairParams& pp = table[s.material[i] * nm + c.walls[wc.wall].wall.material];
     Vec3 shear{0, 0, 0}, roll{0, 0, 0};
-    const HertzMindlinResult h =
-        hertz_mindlin_force(wc.n, wc.overlap, v_rel, ri, mass(i), pp, dt, shear);
-    const Vec3 m_r = rolling_resistance_torque<Rolling>(wc.n, w[i], ri, h.fn, h.k_t,
-                                                        pp.rolling_friction, dt, roll);
+    const ContactForce h = contact_law<Law>(wc.n, wc.overlap, v_rel, w[i], ri, mass(i),
+                                            mass(i) * ri * ri, pp, dt, shear, roll);
+    const Vec3 m_r = h.m_r;
     const Vec3 f = h.fn * wc.n + h.ft;
     b.force[i] += f;
     b.torque[i] += m_r - ci * cross(wc.n, h.ft);
@@ -138,14 +142,9 @@ BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v
 BruteForce brute_force_forces(RollingModel model, const ParticleState& s,
                               const std::vector<Vec3>& v, const std::vector<Vec3>& w,
                               const SimulationConfig& c, double dt) {
-  switch (model) {
-    case RollingModel::cdt:
-      return brute_force_forces<RollingModel::cdt>(s, v, w, c, dt);
-    case RollingModel::epsd2:
-      return brute_force_forces<RollingModel::epsd2>(s, v, w, c, dt);
-    default:
-      return brute_force_forces<RollingModel::none>(s, v, w, c, dt);
-  }
+  return with_contact_law(c.normal, model, [&](auto law) {
+    return brute_force_forces<decltype(law)>(s, v, w, c, dt);
+  });
 }
 
 // Largest per-particle |engine - brute force| relative to the contribution scale (absolute
@@ -263,6 +262,24 @@ TEST(Neighbors, ForcesWithMotionMatchBruteForceEveryRollingModel) {
                        : m == RollingModel::cdt ? "moving, cdt"
                                                 : "moving, epsd2";
     check_one_step_forces(p, name);
+  }
+}
+
+// The same for the contact models added behind the interface (kernels/contact/contact_models.h):
+// the kernels' hooke (V = 1 m/s) with epsd3 (k_rs = 2.25, eta_r = 0.3) and with cdt equal the
+// brute-force contact_law.
+TEST(Neighbors, ForcesWithMotionMatchBruteForceHooke) {
+  for (RollingModel m : {RollingModel::cdt, RollingModel::epsd3}) {
+    Packing p;
+    p.seed = 3;
+    p.normal = NormalModel::hooke;
+    p.characteristic_velocity = 1.0;
+    p.rolling = m;
+    p.rolling_stiffness = 2.25;
+    p.rolling_damping = m == RollingModel::epsd3 ? 0.3 : 0.0;
+    p.v_max = 0.2;
+    p.w_max = 300.0;
+    check_one_step_forces(p, m == RollingModel::cdt ? "moving, hooke cdt" : "moving, hooke epsd3");
   }
 }
 

@@ -1,6 +1,6 @@
 // The checkpoint file of a run: attributes "format" = "odem-checkpoint", "version" = 1, the
 // integers as int64 attributes on "/" and the byte arrays (the engine's raw device arrays,
-// host/engine/engine.h) as uint8 datasets in "/state".
+// host/engine/device_state.h, saved by host/engine/checkpoint.h) as uint8 datasets in "/state".
 #pragma once
 #include <cstdint>
 #include <map>

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/contact/contact_params.h"
+#include "kernels/contact/contact_models.h"
 #include "kernels/core/vec3.h"
 #include "kernels/core/walls.h"
 
@@ -24,6 +24,7 @@ struct MaterialPair {
   double restitution = 1.0;     // (0, 1]
   double friction = 0.0;        // Coulomb mu >= 0
   double rolling_friction = 0.0;
+  double rolling_viscous_damping = 0.0;  // eta_r of rolling epsd3
 };
 
 struct WallSpec {
@@ -129,7 +130,11 @@ struct SimulationConfig {
   long steps = 0;               // number of steps; 0 = end_time / dt
   Vec3 gravity{0.0, 0.0, -9.81};
   Vec3 domain_min{0, 0, 0}, domain_max{0, 0, 0};
+  // The contact law ([contact] normal / rolling, kernels/contact/contact_models.h).
+  NormalModel normal = NormalModel::hertz;
+  double characteristic_velocity = 0.0;  // m/s, hooke's stiffness (0: not hooke)
   RollingModel rolling = RollingModel::none;
+  double rolling_stiffness = 0.0;  // k_rs of rolling epsd3 (0: not epsd3)
   double skin = 0.0;            // m; 0 = 0.1 * largest diameter
   // Contact storage reserved at a neighbour build for the pairs not touching then that start to
   // touch before the next one, as a fraction of the pairs touching at the build; it grows when

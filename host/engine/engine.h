@@ -68,11 +68,11 @@ class Engine {
   // The phases of a step one at a time, for the micro-benchmarks (step_phases.h).
   long sort_and_reorder() { return run_.sort_and_reorder(); }
   void build_lists(bool carry_history) { run_.build_lists(carry_history); }
-  template <RollingModel R, bool HasBonds>
-  void pair_forces(double dt) { run_.pair_forces<R, HasBonds>(dt); }
+  template <class Law, bool HasBonds>
+  void pair_forces(double dt) { run_.pair_forces<Law, HasBonds>(dt); }
   long bond_forces(double dt) { return run_.bond_forces(dt); }
-  template <RollingModel R>
-  void wall_forces(double dt) { run_.wall_forces<R>(dt); }
+  template <class Law>
+  void wall_forces(double dt) { run_.wall_forces<Law>(dt); }
   template <bool HasWalls, bool HasBonds>
   double assemble(double dt_kick) { return run_.assemble<HasWalls, HasBonds>(dt_kick); }
   double half_kick_and_drift(double dt) { return run_.half_kick_and_drift(dt); }

@@ -103,10 +103,12 @@ void check_overlaps(DeviceState& s, long step) {
 }
 
 double total_energy(DeviceState& s) {
-  const MechanicalEnergy e = particle_and_contact_energy(
-      s.particles.view(), s.neighbors.view(), s.neighbors.history().view(), s.shares.view().touching,
-      s.walls.data(), s.wall_list.view(), s.params.data(),
-      s.n_materials, s.cfg.gravity, lowest_corner_potential(s.cfg));
+  const MechanicalEnergy e = with_contact_law(s.cfg.normal, s.cfg.rolling, [&](auto law) {
+    return particle_and_contact_energy<decltype(law)>(
+        s.particles.view(), s.neighbors.view(), s.neighbors.history().view(),
+        s.shares.view().touching, s.walls.data(), s.wall_list.view(), s.params.data(),
+        s.n_materials, s.cfg.gravity, lowest_corner_potential(s.cfg));
+  });
   const double bond_energy =
       s.has_bonds() ? bond_elastic_energy(s.particles.view(), s.bonds.view()) : 0.0;
   return e.kinetic + e.rotational + e.gravitational + e.elastic + bond_energy;

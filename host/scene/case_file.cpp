@@ -122,12 +122,38 @@ void read_domain(const Table& root, SimulationConfig& config) {
   read_box(domain, "domain.min", config.domain_min, config.domain_max);
 }
 
+// The index of v among a model registry's names (kernels/contact/contact_models.h).
+template <std::size_t N>
+std::size_t model_choice(const Value& v, const char* const (&names)[N]) {
+  return choice(v, std::vector<std::string>(names, names + N));
+}
+
 void read_contact(const Table& root, SimulationConfig& config) {
-  const auto contact = root.optional_table("contact", {"rolling"});
-  const auto rolling = contact ? contact->find("rolling") : std::nullopt;
-  if (!rolling) return;
-  const RollingModel models[] = {RollingModel::none, RollingModel::cdt, RollingModel::epsd2};
-  config.rolling = models[choice(*rolling, {"none", "cdt", "epsd2"})];
+  const auto contact =
+      root.optional_table("contact", {"normal", "characteristic_velocity", "rolling",
+                                      "rolling_stiffness"});
+  if (!contact) return;
+  if (const auto normal = contact->find("normal"))
+    config.normal = static_cast<NormalModel>(model_choice(*normal, kNormalModelNames));
+  if (config.normal == NormalModel::hooke) {
+    if (!contact->has("characteristic_velocity"))
+      contact->missing("characteristic_velocity", " (contact.normal is \"hooke\")");
+    const Range at_least_1cm_per_s{1e-2};  // LIGGGHTS: characteristicVelocity >= 1e-2 (SI)
+    config.characteristic_velocity =
+        contact->get("characteristic_velocity").number(at_least_1cm_per_s);
+  } else {
+    contact->forbid("characteristic_velocity", "applies only to contact.normal = \"hooke\"");
+  }
+  if (const auto rolling = contact->find("rolling"))
+    config.rolling = static_cast<RollingModel>(model_choice(*rolling, kRollingModelNames));
+  if (config.rolling == RollingModel::epsd3) {
+    if (!contact->has("rolling_stiffness"))
+      contact->missing("rolling_stiffness", " (contact.rolling is \"epsd3\")");
+    const Range at_least_1{1.0};  // LIGGGHTS: rollingStiffness >= 1 (SI)
+    config.rolling_stiffness = contact->get("rolling_stiffness").number(at_least_1);
+  } else {
+    contact->forbid("rolling_stiffness", "applies only to contact.rolling = \"epsd3\"");
+  }
 }
 
 void read_materials(const Table& root, SimulationConfig& config) {
@@ -148,7 +174,8 @@ void read_materials(const Table& root, SimulationConfig& config) {
 
 void read_pairs(const Table& root, SimulationConfig& config) {
   const auto tables =
-      root.tables("pair", {"materials", "restitution", "friction", "rolling_friction"});
+      root.tables("pair", {"materials", "restitution", "friction", "rolling_friction",
+                           "rolling_viscous_damping"});
   for (std::size_t i = 0; i < tables.size(); ++i) {
     const Table& t = tables[i];
     const Value names = t.get("materials");
@@ -166,6 +193,13 @@ void read_pairs(const Table& root, SimulationConfig& config) {
     if (config.rolling != RollingModel::none && !t.has("rolling_friction"))
       t.missing("rolling_friction", " (contact.rolling is not \"none\")");
     p.rolling_friction = t.number_or("rolling_friction", 0.0, kNonNegative);
+    if (config.rolling == RollingModel::epsd3) {
+      if (!t.has("rolling_viscous_damping"))
+        t.missing("rolling_viscous_damping", " (contact.rolling is \"epsd3\")");
+      p.rolling_viscous_damping = t.get("rolling_viscous_damping").number(kNonNegative);
+    } else {
+      t.forbid("rolling_viscous_damping", "applies only to contact.rolling = \"epsd3\"");
+    }
     config.pairs.push_back(p);
   }
 }

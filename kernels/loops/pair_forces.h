@@ -5,8 +5,8 @@
 //   R* = r_i r_j/(r_i + r_j), m* = m_i m_j/(m_i + m_j),
 //   lever arms c_i = r_i - d/2, c_j = r_j - d/2 (centre to contact point),
 //   contact-point relative velocity v = v_i - v_j - (c_i w_i + c_j w_j) x n,
-//   force on i F = F_n n + F_t (kernels/contact/hertz_mindlin.h), on j -F,
-//   torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r (kernels/contact/rolling_resistance.h).
+//   force on i F = F_n n + F_t, on j -F, torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r
+//   (F_n, F_t, M_r: the contact law, kernels/contact/contact_models.h).
 // The owner's share goes straight into its force/torque; the partner's share is written at the
 // slot's place in the reverse list (near slots) or at its contact (far slots that claimed one,
 // kernels/neighbor/neighbor_list.h) and summed per particle in kernels/loops/force_assembly.h; a
@@ -33,11 +33,9 @@
 #include <cstdint>
 
 #include "kernels/loops/bonds.h"
-#include "kernels/contact/contact_params.h"
-#include "kernels/contact/hertz_mindlin.h"
+#include "kernels/contact/contact_models.h"
 #include "kernels/neighbor/neighbor_list.h"
 #include "kernels/core/particles.h"
-#include "kernels/contact/rolling_resistance.h"
 
 namespace odem {
 
@@ -67,7 +65,7 @@ struct PairContactResult {
 // The contact law of contact c (owner i, partner j, d = x_i - x_j, rsq = |d|^2 < (r_i + r_j)^2):
 // advances its springs and returns the force and torques. Always inlined: the CPU batch
 // loop vectorises only with the body in place.
-template <RollingModel Rolling>
+template <class Law>
 ODEM_ALWAYS_INLINE PairContactResult pair_contact_force(const ParticleView p, int i, int j,
                                                         int c, Vec3 d, double rsq,
                                                         const PairHistoryView h,
@@ -87,20 +85,19 @@ ODEM_ALWAYS_INLINE PairContactResult pair_contact_force(const ParticleView p, in
                      cross(ci * wi + cj * wj, nrm);
   const PairParams& pp = params[p.material[i] * n_materials + p.material[j]];
 
-  Vec3 shear{h.shear_x[c], h.shear_y[c], h.shear_z[c]};
-  const HertzMindlinResult hm =
-      hertz_mindlin_force(nrm, overlap, v_rel, r_eff, m_eff, pp, dt, shear);
-  h.shear_x[c] = shear.x; h.shear_y[c] = shear.y; h.shear_z[c] = shear.z;
+  const double mr2_eff = reduced_rolling_inertia(p.inv_mass[i], ri, p.inv_mass[j], rj);
 
+  Vec3 shear{h.shear_x[c], h.shear_y[c], h.shear_z[c]};
   Vec3 roll{h.roll_x[c], h.roll_y[c], h.roll_z[c]};
-  const Vec3 m_r = rolling_resistance_torque<Rolling>(nrm, wi - wj, r_eff, hm.fn, hm.k_t,
-                                                      pp.rolling_friction, dt, roll);
-  if constexpr (Rolling == RollingModel::epsd2) {
+  const ContactForce cf = contact_law<Law>(nrm, overlap, v_rel, wi - wj, r_eff, m_eff, mr2_eff,
+                                           pp, dt, shear, roll);
+  h.shear_x[c] = shear.x; h.shear_y[c] = shear.y; h.shear_z[c] = shear.z;
+  if constexpr (Law::Rolling::has_spring) {
     h.roll_x[c] = roll.x; h.roll_y[c] = roll.y; h.roll_z[c] = roll.z;
   }
 
-  const Vec3 n_x_ft = cross(nrm, hm.ft);
-  return {hm.fn * nrm + hm.ft, m_r - ci * n_x_ft, -cj * n_x_ft - m_r};
+  const Vec3 n_x_ft = cross(nrm, cf.ft);
+  return {cf.fn * nrm + cf.ft, cf.m_r - ci * n_x_ft, -cj * n_x_ft - cf.m_r};
 }
 
 inline void store_partner_share(const PartnerShareView& share, int q, Vec3 f, Vec3 t_j) {
@@ -165,7 +162,7 @@ ODEM_ALWAYS_INLINE bool contact_step(const NeighborView& nl, const PairHistoryVi
 // contact_step (c, q: its contact and share place; c < 0 a far slot without one), then the
 // force of a contact that touches (pc) and its partner share stored. Returns whether pc holds
 // a force.
-template <RollingModel Rolling, bool HasBonds>
+template <class Law, bool HasBonds>
 inline bool slot_contact(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
@@ -177,7 +174,7 @@ inline bool slot_contact(const ParticleView p, const NeighborView nl, const Pair
                                     pair_overlaps(rsq, p.radius[i] + p.radius[j]), s, c, q, i,
                                     nl.far_start[0], started))
     return false;
-  pc = pair_contact_force<Rolling>(p, i, j, c, d, rsq, h, params, n_materials, dt);
+  pc = pair_contact_force<Law>(p, i, j, c, d, rsq, h, params, n_materials, dt);
   store_partner_share(share, q, pc.f, pc.t_j);
   return true;
 }
@@ -205,7 +202,7 @@ constexpr int owner_rows = tj_x;  // f and t_i: the owner's share
 // (add_near_share after the simd loop); a far slot's (Far) contact and share are at its contact.
 // A function of its own so that the simd loop calling it holds no local structs (GCC
 // vectorises only then).
-template <RollingModel Rolling, bool Far>
+template <class Law, bool Far>
 ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView nl,
                                       const PairHistoryView h, const PartnerShareView share,
                                       const PairParams* params, int n_materials, double dt, int s,
@@ -215,7 +212,7 @@ ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView n
   const int contact = Far ? nl.far_contact[s - near] : s;
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
   const PairContactResult pc =
-      pair_contact_force<Rolling>(p, i, j, contact, d, dot(d, d), h, params, n_materials, dt);
+      pair_contact_force<Law>(p, i, j, contact, d, dot(d, d), h, params, n_materials, dt);
   out[f_x][c] = pc.f.x; out[f_y][c] = pc.f.y; out[f_z][c] = pc.f.z;
   out[ti_x][c] = pc.t_i.x; out[ti_y][c] = pc.t_i.y; out[ti_z][c] = pc.t_i.z;
   if constexpr (Far) {
@@ -257,7 +254,7 @@ inline void window_overlaps(const ParticleView& p, const NeighborView& nl, const
 // CPU: the forces of a batch of touching slots (owners batch_owner) in one simd loop, then the
 // owners' shares added to acc (owners from i0) in slot order, and the near slots' partner
 // shares (add_near_share).
-template <RollingModel Rolling, bool Far>
+template <class Law, bool Far>
 ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& nl,
                                      const PairHistoryView& h, const PartnerShareView& share,
                                      const PairParams* params, int n_materials, double dt,
@@ -266,7 +263,7 @@ ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& 
   double out[batch_row::rows][kPairBatch];
 #pragma omp simd
   for (int c = 0; c < count; ++c)
-    batch_contact<Rolling, Far>(p, nl, h, share, params, n_materials, dt, batch[c],
+    batch_contact<Law, Far>(p, nl, h, share, params, n_materials, dt, batch[c],
                                 batch_owner[c], near, c, out);
   for (int c = 0; c < count; ++c) {
     for (int k = 0; k < batch_row::owner_rows; ++k) acc[k][batch_owner[c] - i0] += out[k][c];
@@ -338,7 +335,7 @@ inline void store_block_sums(const ParticleView& p, const NeighborView& nl, int 
 
 ODEM_DEVICE_BEGIN
 // Device: owner i's slots in turn. Returns how many of its far slots start to touch.
-template <RollingModel Rolling, bool HasBonds>
+template <class Law, bool HasBonds>
 inline long pair_forces_of_owner(const ParticleView p, const NeighborView nl,
                                  const PairHistoryView h, const PartnerShareView share,
                                  const PairParams* params, int n_materials,
@@ -351,7 +348,7 @@ inline long pair_forces_of_owner(const ParticleView p, const NeighborView nl,
     for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
       const int c = contact_of_slot(nl, near, s);
       PairContactResult pc;
-      if (!slot_contact<Rolling, HasBonds>(p, nl, h, share, params, n_materials, bond_of_slot,
+      if (!slot_contact<Law, HasBonds>(p, nl, h, share, params, n_materials, bond_of_slot,
                                            bond_broken, dt, i, nl.partner[s], s, c,
                                            r == 0 ? nl.rev_pos[s] : c, started, pc))
         continue;
@@ -378,7 +375,7 @@ ODEM_DEVICE_END
 // owners' sums, zero on entry and left zero (cleared as they are read, not by a memset per
 // block: 3 % of the kernel). Returns how many far slots it marked.
 // Views by value: locals that the byte stores to `touching` cannot alias.
-template <RollingModel Rolling, bool HasBonds>
+template <class Law, bool HasBonds>
 long pair_forces_of_block(const ParticleView p, const NeighborView nl, const uint8_t* own,
                           const PairHistoryView h, const PartnerShareView share,
                           const PairParams* params, int n_materials, const int32_t* bond_of_slot,
@@ -412,7 +409,7 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const uin
       batch_owner[count] = i0 + own[s];
       count += touch;
     }
-    batch_forces<Rolling, false>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
+    batch_forces<Law, false>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
                                  count, 0, i0, acc);
   }
   const int near = nl.far_start[0], far_end = nl.far_start[i1];
@@ -427,7 +424,7 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const uin
       count += contact_step<HasBonds, true>(nl, h, share, bond_of_slot, bond_broken, overlaps[k],
                                             s, c, c, i0 + own[s], near, wanted);
     }
-    batch_forces<Rolling, true>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
+    batch_forces<Law, true>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
                                 count, near, i0, acc);
   }
   store_block_sums(p, nl, i0, i1, acc);
@@ -437,7 +434,7 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const uin
 
 // Returns how many far slots start to touch (marked kStartsContact, kernels/neighbor/neighbor_list.h).
 // cpu: the list's CPU-only part (NeighborList::cpu_pair_view; unused in the device builds).
-template <RollingModel Rolling, bool HasBonds>
+template <class Law, bool HasBonds>
 long compute_pair_forces(const ParticleView p, const NeighborView nl, const CpuPairView cpu,
                          const PairHistoryView h, const PartnerShareView share,
                          const PairParams* params, int n_materials, const int32_t* bond_of_slot,
@@ -448,7 +445,7 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const CpuP
   (void)cpu;
   ODEM_FOR_REDUCE(+ : wanted, p, nl, h, share, params, bond_of_slot, bond_broken)
   for (int i = 0; i < n; ++i)
-    wanted += pair_forces_of_owner<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
+    wanted += pair_forces_of_owner<Law, HasBonds>(p, nl, h, share, params, n_materials,
                                                       bond_of_slot, bond_broken, dt, i);
 #else
   // The parts of direct_sum (kernels/neighbor/neighbor_list.h), each in block order by one thread.
@@ -459,7 +456,7 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const CpuP
     double acc[batch_row::owner_rows][kPairBlock] = {};
     for (int i0 = part_first_owner(n, cpu.parts, t); i0 < part_end; i0 += kPairBlock) {
       const int i1 = i0 + kPairBlock < n ? i0 + kPairBlock : n;
-      wanted += pair_forces_of_block<Rolling, HasBonds>(
+      wanted += pair_forces_of_block<Law, HasBonds>(
           p, nl, cpu.owner_in_block, h, share, params, n_materials, bond_of_slot, bond_broken,
           dt, i0, i1, part_end, &fetched_to, acc);
     }
@@ -472,7 +469,7 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const CpuP
 // (contacts `first` on): their forces, added to the owner's in slot order, after the kernel's
 // and the owner's near partner shares (added here unless the kernel did, direct_sum; the
 // assembly then leaves them out: FarContact::started).
-template <RollingModel Rolling, bool HasBonds>
+template <class Law, bool HasBonds>
 void start_far_contacts(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                         const PartnerShareView share, const PairParams* params, int n_materials,
                         const int32_t* bond_of_slot, const uint8_t* bond_broken, int32_t first,
@@ -495,7 +492,7 @@ void start_far_contacts(const ParticleView p, const NeighborView nl, const PairH
     for (int s = nl.far_start[i]; s < nl.far_start[i + 1]; ++s) {
       const int c = nl.far_contact[s - near];
       PairContactResult pc;
-      if (c < first || !slot_contact<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
+      if (c < first || !slot_contact<Law, HasBonds>(p, nl, h, share, params, n_materials,
                                                         bond_of_slot, bond_broken, dt, i,
                                                         nl.partner[s], s, c, c, none, pc))
         continue;
