@@ -135,18 +135,29 @@ inline void mark_far_contact(const NeighborView& nl, int f, int i) {
   nl.claims[f / kClaimChunk] += 1;
 }
 
+// The place of slot s's partner share: share_place[s] for a near slot (share_place = rev_pos),
+// its contact c for a far slot (share_place = nullptr).
+inline int share_place_of(const int32_t* share_place, int s, int c) {
+  return share_place ? share_place[s] : c;
+}
+
 // The contact logic of slot s (owner i), the one place for both loop shapes: the slot touches
 // when its pair overlaps (`overlaps`) and no intact bond holds it (kernels/loops/bonds.h).
-// With a contact c (its partner share at q): one that stopped touching is ended (history and
-// share cleared), touching[c] = whether it touches, and the result says whether its force is
-// due. A far slot without one (c < 0; only where MayLackContact) that touches is marked to
-// start one (mark_far_contact, counted in `started`): no force yet, the result is false.
+// With a contact c (its partner share at share_place_of): one that stopped touching is ended
+// (history and share cleared), touching[c] = whether it touches, and the result says whether
+// its force is due. A far slot without one (c < 0; only where MayLackContact) that touches is
+// marked to start one (mark_far_contact, counted in `started`): no force yet, the result is
+// false. Near slots mostly overlap: both tests without a branch; where far slots come
+// (MayLackContact) most do not, and the bond is looked up only for those that do.
 template <bool HasBonds, bool MayLackContact>
 ODEM_ALWAYS_INLINE bool contact_step(const NeighborView& nl, const PairHistoryView& h,
                                      const PartnerShareView& share, const int32_t* bond_of_slot,
                                      const uint8_t* bond_broken, uint8_t overlaps, int s, int c,
-                                     int q, int i, int near, long& started) {
-  const uint8_t touch = overlaps & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken);
+                                     const int32_t* share_place, int i, int near,
+                                     long& started) {
+  const uint8_t touch =
+      MayLackContact ? (overlaps && !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken))
+                     : (overlaps & !held_by_bond<HasBonds>(s, bond_of_slot, bond_broken));
   if constexpr (MayLackContact) {
     if (c < 0) {
       if (touch) {
@@ -156,29 +167,30 @@ ODEM_ALWAYS_INLINE bool contact_step(const NeighborView& nl, const PairHistoryVi
       return false;
     }
   }
-  if (share.touching[c] > touch) end_pair_contact(c, q, h, share);  // just ended
+  if (share.touching[c] > touch)  // just ended
+    end_pair_contact(c, share_place_of(share_place, s, c), h, share);
   share.touching[c] = touch;
   return touch;
 }
 
 // Slot s (owner i, partner j) one at a time (the device shape, start_far_contacts): its
-// contact_step (c, q: its contact and share place; c < 0 a far slot without one), then the
+// contact_step (c: its contact, c < 0 a far slot without one; share_place: as there), then the
 // force of a contact that touches (pc) and its partner share stored. Returns whether pc holds
 // a force.
 template <RollingModel Rolling, bool HasBonds>
 inline bool slot_contact(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
                          const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
-                         int i, int j, int s, int c, int q, long& started,
-                         PairContactResult& pc) {
+                         int i, int j, int s, int c, const int32_t* share_place,
+                         long& started, PairContactResult& pc) {
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
   const double rsq = dot(d, d);
   if (!contact_step<HasBonds, true>(nl, h, share, bond_of_slot, bond_broken,
-                                    pair_overlaps(rsq, p.radius[i] + p.radius[j]), s, c, q, i,
-                                    nl.far_start[0], started))
+                                    pair_overlaps(rsq, p.radius[i] + p.radius[j]), s, c,
+                                    share_place, i, nl.far_start[0], started))
     return false;
   pc = pair_contact_force<Rolling>(p, i, j, c, d, rsq, h, params, n_materials, dt);
-  store_partner_share(share, q, pc.f, pc.t_j);
+  store_partner_share(share, share_place_of(share_place, s, c), pc.f, pc.t_j);
   return true;
 }
 
@@ -353,7 +365,7 @@ inline long pair_forces_of_owner(const ParticleView p, const NeighborView nl,
       PairContactResult pc;
       if (!slot_contact<Rolling, HasBonds>(p, nl, h, share, params, n_materials, bond_of_slot,
                                            bond_broken, dt, i, nl.partner[s], s, c,
-                                           r == 0 ? nl.rev_pos[s] : c, started, pc))
+                                           r == 0 ? nl.rev_pos : nullptr, started, pc))
         continue;
       f_i += pc.f;
       t_i += pc.t_i;
@@ -400,10 +412,11 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const uin
       __builtin_prefetch(h.roll_y + s, 1); __builtin_prefetch(h.roll_z + s, 1);
     }
     for (int k = 0; k < m; ++k) {
-      const int s = w0 + k, q = nl.rev_pos[s];  // a near slot's contact is s
-      const bool touch = contact_step<HasBonds, false>(nl, h, share, bond_of_slot, bond_broken,
-                                                       overlaps[k], s, s, q, 0, 0, wanted);
+      const int s = w0 + k;  // a near slot's contact is s
+      const bool touch = contact_step<HasBonds, false>(
+          nl, h, share, bond_of_slot, bond_broken, overlaps[k], s, s, nl.rev_pos, 0, 0, wanted);
       if (touch && !nl.direct_sum[nl.partner[s]]) {
+        const int q = nl.rev_pos[s];
         __builtin_prefetch(share.fx + q, 1); __builtin_prefetch(share.fy + q, 1);
         __builtin_prefetch(share.fz + q, 1); __builtin_prefetch(share.tx + q, 1);
         __builtin_prefetch(share.ty + q, 1); __builtin_prefetch(share.tz + q, 1);
@@ -422,10 +435,12 @@ long pair_forces_of_block(const ParticleView p, const NeighborView nl, const uin
     int count = 0;
     for (int k = 0; k < m; ++k) {
       const int s = w0 + k, c = nl.far_contact[s - near];
-      batch[count] = s;  // kept only if its contact touches
-      batch_owner[count] = i0 + own[s];
+      if (c >= 0) {
+        batch[count] = s;  // kept only if its contact touches
+        batch_owner[count] = i0 + own[s];
+      }
       count += contact_step<HasBonds, true>(nl, h, share, bond_of_slot, bond_broken, overlaps[k],
-                                            s, c, c, i0 + own[s], near, wanted);
+                                            s, c, nullptr, i0 + own[s], near, wanted);
     }
     batch_forces<Rolling, true>(p, nl, h, share, params, n_materials, dt, batch, batch_owner,
                                 count, near, i0, acc);
@@ -497,7 +512,8 @@ void start_far_contacts(const ParticleView p, const NeighborView nl, const PairH
       PairContactResult pc;
       if (c < first || !slot_contact<Rolling, HasBonds>(p, nl, h, share, params, n_materials,
                                                         bond_of_slot, bond_broken, dt, i,
-                                                        nl.partner[s], s, c, c, none, pc))
+                                                        nl.partner[s], s, c, nullptr, none,
+                                                        pc))
         continue;
       f_i += pc.f;
       t_i += pc.t_i;
