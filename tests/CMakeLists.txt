@@ -1,4 +1,4 @@
-# Every tests/test_unit_*.cpp and tests/test_physics_*.cpp is one GoogleTest executable, labelled
+# Every tests/*/test_unit_*.cpp and tests/*/test_physics_*.cpp is one GoogleTest executable, labelled
 # `unit` or `physics` for CTest (`ctest -L physics`). Tests run from tests/ so they find tests/data.
 # Each test runs on one OpenMP thread, since CTest runs several at once on the machine's cores
 # (tests of thread-count independence set their thread counts themselves).
@@ -23,7 +23,11 @@ if(NOT ODEM_OFFLOAD STREQUAL "none")
   set(test_environment "OMP_NUM_THREADS=1;OMP_TARGET_OFFLOAD=MANDATORY")
 endif()
 
-file(GLOB ODEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The tests mirror the modules: tests/kernels, tests/engine, tests/io, tests/scene,
+# tests/analysis, tests/run, tests/python (host/python), tests/perf (perf/ tools), and
+# tests/physics for the physics tests of the whole engine; the helpers they share stay in tests/.
+file(GLOB ODEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+list(FILTER ODEM_TEST_SOURCES EXCLUDE REGEX "/tests/(fuzz|data)/")
 foreach(src ${ODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   if(name MATCHES "^test_unit_")
@@ -35,6 +39,7 @@ foreach(src ${ODEM_TEST_SOURCES})
   endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE odem_device_code GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE ODEM_BINARY="$<TARGET_FILE:odem>")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label}
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
@@ -54,3 +59,7 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${test_properties})
 add_test(NAME Layout.CheckerFindsEachKindOfViolation
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_check_layout.py)
 set_tests_properties(Layout.CheckerFindsEachKindOfViolation PROPERTIES LABELS unit)
+# ... and on this tree: the dependency rule, the file and function lengths.
+add_test(NAME Layout.SourceTreeFollowsTheDependencyRuleAndTheLengthLimits
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layout.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layout.SourceTreeFollowsTheDependencyRuleAndTheLengthLimits PROPERTIES LABELS unit)

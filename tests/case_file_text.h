@@ -1,5 +1,5 @@
-// The case text the case-file tests start from (tests/test_unit_case_file.cpp,
-// tests/test_unit_case_file_errors.cpp) and how they load it.
+// The case text the case-file tests start from (tests/scene/test_unit_case_file.cpp,
+// tests/scene/test_unit_case_file_errors.cpp) and how they load it.
 #pragma once
 #include <stdexcept>
 #include <string>

@@ -1,5 +1,5 @@
-// The reference bed spec of the generator tests (tests/test_unit_generators.cpp,
-// tests/test_unit_generator_case.cpp): 4000 grains of 1 +- 0.2 mm in [0.6, 1.4] mm, a cylinder of
+// The reference bed spec of the generator tests (tests/scene/test_unit_generators.cpp,
+// tests/scene/test_unit_generator_case.cpp): 4000 grains of 1 +- 0.2 mm in [0.6, 1.4] mm, a cylinder of
 // radius 9.5 mm up to 80 mm.
 #pragma once
 #include "host/scene/grain_generator.h"

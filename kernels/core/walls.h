@@ -1,6 +1,6 @@
 // Wall geometry: an infinite plane, and the inside of a vertical (z-axis) cylinder, optionally
 // bounded in z. A wall acts like a particle of infinite radius and mass of its own material, with
-// the same Hertz-Mindlin and rolling laws (R* = r_i, m* = m_i).
+// the same contact law (kernels/contact/contact_models.h; R* = r_i, m* = m_i).
 #pragma once
 #include "kernels/core/vec3.h"
 

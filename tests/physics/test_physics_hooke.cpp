@@ -143,7 +143,7 @@ TEST(Hooke, ElasticImpactAtCharacteristicVelocityReachesHertzOverlap) {
 
 // Oblique impact in gross sliding (Chung & Ooi Test 4: 3.9 m/s, mu = 0.092, e = 0.98; 60 and
 // 75 deg from the normal, above the critical 32.5 deg): the rigid sliding theory with the measured
-// e_n, within 1 %, as for hertz (tests/test_physics_chung_ooi.cpp). k_t = k_n and gamma_t = gamma_n
+// e_n, within 1 %, as for hertz (tests/physics/test_physics_chung_ooi.cpp). k_t = k_n and gamma_t = gamma_n
 // only shape the short initial stick phase.
 TEST(Hooke, ObliqueImpactInGrossSlidingFollowsImpulseTheory) {
   const Effective eff = sphere_on_rigid_plane();

@@ -2,7 +2,7 @@
 // or a checkpoint that was cut short, overwritten with random bytes, lost its wall history or
 // carries a newer format version, and a case file of random bytes, each end `odem run` with exit
 // code 2 (bad input, cases/README.md) and a message that names the file and what is wrong with
-// it. (Damaged snapshots read through the API: tests/test_unit_output.cpp; a checkpoint of
+// it. (Damaged snapshots read through the API: tests/io/test_unit_output.cpp; a checkpoint of
 // another case: tests/test_unit_checkpoint.cpp.)
 #include <gtest/gtest.h>
 #include <hdf5.h>

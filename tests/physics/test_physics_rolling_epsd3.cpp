@@ -7,14 +7,14 @@
 //   - the torque law itself, written out by hand from the LIGGGHTS source (spring increment,
 //     saturation at mu_r R* |F_n| with no dashpot there, dashpot below it) and its stored energy
 //     |M_r|^2 / (2 k_r);
-//   - rolling on a flat surface (Ai et al. 2011, sec. 2; as tests/test_physics_rolling.cpp for
+//   - rolling on a flat surface (Ai et al. 2011, sec. 2; as tests/physics/test_physics_rolling.cpp for
 //     cdt and epsd2): once the spring saturates, a resisting torque mu_r R m g decelerates the
 //     rolling sphere at a = 5/7 mu_r g, and the spring holds it at rest after it stops;
 //   - the damping: rocking about the contact point without slip is a damped oscillator
 //     I_r theta'' + C_r theta' + k_r theta = 0 with I_r = 7/5 m R^2 the moment of inertia about
 //     that point, so eta_r is its damping ratio: successive maxima of w decay by
 //     exp(-2 pi eta_r / sqrt(1 - eta_r^2)).
-// This file's values: as tests/test_physics_rolling.cpp (soft solid R = 5 mm, E = 1e8 Pa,
+// This file's values: as tests/physics/test_physics_rolling.cpp (soft solid R = 5 mm, E = 1e8 Pa,
 // mu = 0.5, mu_r = 0.1, e = 0.5, dt = 1e-5 s), k_rs = 2.25, eta_r = 0.1 or 0.3.
 #include <gtest/gtest.h>
 
