@@ -48,7 +48,9 @@ struct CpuPairView {
   int parts = 1;  // its owners in this many parts (part_first_owner), one thread's work each
 };
 
+ODEM_DEVICE_BEGIN
 constexpr long kClaimChunk = 1024;  // far slots per chunk (one device thread) when contacts are claimed
+ODEM_DEVICE_END
 
 // Owners per block of the CPU pair kernel (kernels/loops/pair_forces.h), which finds the owner of a
 // slot from its block's first owner and owner_in_block.
@@ -62,9 +64,9 @@ inline int part_first_owner(int n, int parts, int t) {
   return i < n ? i : n;
 }
 
+ODEM_DEVICE_BEGIN
 constexpr int32_t kNoContact = -1, kStartsContact = -2;
 
-ODEM_DEVICE_BEGIN
 // An entry of rev_far_entry names far slot f = s - near while the slot holds no contact, and
 // contact c (as ~c < 0) once it holds one (far_contact[f] = c), so the assembly reads the
 // share in place.
