@@ -20,7 +20,7 @@
 //
 // Two loop shapes over the same contact law (pair_contact_force) and the same contact logic
 // (contact_step: touch or not, a contact ended or a far one started), chosen per target; both
-// are at the end of this file, side by side (pair_forces_of_owner, pair_forces_of_block):
+// are at the end of this file, side by side (compute_pair_forces' target region, pair_forces_of_block):
 //   device builds  one thread per owner, its slots in turn (GPU threads hide the latency);
 //   CPU build      per block of owners, the touching near slots are first gathered into a small
 //                  batch, then the batch is computed in one `simd` loop (AVX lanes instead of a
@@ -338,40 +338,13 @@ inline void store_block_sums(const ParticleView& p, const NeighborView& nl, int 
 // Both visit each owner's near slots, then its far slots, each in slot order, decide each
 // slot with contact_step (the same touch test, end and start of contacts) and compute a
 // touching contact with pair_contact_force; they differ in how the work is laid out:
-//   pair_forces_of_owner  device builds: one thread per owner, a slot at a time, the owner's
+//   compute_pair_forces   device builds (its target region): one thread per owner, a slot at a time, the owner's
 //                         sums in registers (GPU threads hide the memory latency);
 //   pair_forces_of_block  CPU build: a block of kPairBlock owners, its slots in windows of
 //                         kPairBatch: the overlap tests in a simd loop, contact_step per slot
 //                         in order (gathering the touching ones, with prefetches), then the
 //                         gathered contacts' forces in a simd loop (batch_forces).
 
-ODEM_DEVICE_BEGIN
-// Device: owner i's slots in turn. Returns how many of its far slots start to touch.
-template <class Law, bool HasBonds>
-inline long pair_forces_of_owner(const ParticleView p, const NeighborView nl,
-                                 const PairHistoryView h, const PartnerShareView share,
-                                 const PairParams* params, int n_materials,
-                                 const int32_t* bond_of_slot, const uint8_t* bond_broken,
-                                 double dt, int i) {
-  const int near = nl.far_start[0];
-  long started = 0;
-  Vec3 f_i{0.0, 0.0, 0.0}, t_i{0.0, 0.0, 0.0};
-  for (int r = 0; r < 2; ++r)
-    for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
-      const int c = contact_of_slot(nl, near, s);
-      PairContactResult pc;
-      if (!slot_contact<Law, HasBonds>(p, nl, h, share, params, n_materials, bond_of_slot,
-                                           bond_broken, dt, i, nl.partner[s], s, c,
-                                           r == 0 ? nl.rev_pos : nullptr, started, pc))
-        continue;
-      f_i += pc.f;
-      t_i += pc.t_i;
-    }
-  store3(p.fx, p.fy, p.fz, i, f_i);
-  store3(p.tx, p.ty, p.tz, i, t_i);
-  return started;
-}
-ODEM_DEVICE_END
 
 #if !defined(ODEM_OFFLOAD_DEVICE)
 // CPU: the owners i0 .. i1 (one block), their near slots (a contiguous range for the block,
@@ -458,10 +431,28 @@ long compute_pair_forces(const ParticleView p, const NeighborView nl, const CpuP
   long wanted = 0;
 #if defined(ODEM_OFFLOAD_DEVICE)
   (void)cpu;
+  // Device: one thread per owner, its slots in turn, its sums in registers. (The body stays in
+  // the target region: GCC 12's nvptx compiler crashes, ompdevlow, when it is a function.)
   ODEM_FOR_REDUCE(+ : wanted, p, nl, h, share, params, bond_of_slot, bond_broken)
-  for (int i = 0; i < n; ++i)
-    wanted += pair_forces_of_owner<Law, HasBonds>(p, nl, h, share, params, n_materials,
-                                                      bond_of_slot, bond_broken, dt, i);
+  for (int i = 0; i < n; ++i) {
+    const int near = nl.far_start[0];
+    long started = 0;
+    Vec3 f_i{0.0, 0.0, 0.0}, t_i{0.0, 0.0, 0.0};
+    for (int r = 0; r < 2; ++r)
+      for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
+        const int c = contact_of_slot(nl, near, s);
+        PairContactResult pc;
+        if (!slot_contact<Law, HasBonds>(p, nl, h, share, params, n_materials, bond_of_slot,
+                                         bond_broken, dt, i, nl.partner[s], s, c,
+                                         r == 0 ? nl.rev_pos : nullptr, started, pc))
+          continue;
+        f_i += pc.f;
+        t_i += pc.t_i;
+      }
+    store3(p.fx, p.fy, p.fz, i, f_i);
+    store3(p.tx, p.ty, p.tz, i, t_i);
+    wanted += started;
+  }
 #else
   // The parts of direct_sum (kernels/neighbor/neighbor_list.h), each in block order by one thread.
 #pragma omp parallel reduction(+ : wanted)
