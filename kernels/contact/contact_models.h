@@ -113,10 +113,14 @@ ODEM_ALWAYS_INLINE ContactForce contact_law(Vec3 n, double overlap, Vec3 v_rel, 
   using Normal = typename Law::Normal;
   using Rolling = typename Law::Rolling;
   const double v_n = dot(v_rel, n);
-  const NormalForce f = Normal::force(pp, overlap, v_n, r_eff, m_eff);
+  // The models' parameters as copies, not as references to PairParams' bases: with a base
+  // reference GCC 12 does not vectorise the CPU pair kernel's batch loop (0.56x speed, measured).
+  const typename Normal::Params np = pp;
+  const NormalForce f = Normal::force(np, overlap, v_n, r_eff, m_eff);
   const Vec3 v_t = v_rel - v_n * n;
   const Vec3 ft = tangential_history_force(n, v_t, f.fn, f.k_t, f.gamma_t, pp.friction, dt, shear);
-  const Vec3 m_r = Rolling::torque(pp, RollingContact{n, omega_rel, r_eff, mr2_eff, f,
+  const typename Rolling::Params rp = pp;
+  const Vec3 m_r = Rolling::torque(rp, RollingContact{n, omega_rel, r_eff, mr2_eff, f,
                                                       pp.rolling_friction}, dt, roll);
   return {f.fn, ft, m_r};
 }
