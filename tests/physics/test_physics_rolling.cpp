@@ -22,54 +22,22 @@
 #include <cstdio>
 #include <vector>
 
+#include "physics/rolling_sphere.h"
 #include "physics_helpers.h"
 
 namespace odem::test {
 namespace {
 
-constexpr double kRadius = 0.005, kGravity = 9.81, kMuR = 0.1, kSpeed = 0.2, kDt = 1e-5;
+using namespace rolling;
+constexpr double kSpeed = 0.2;
 
-Material soft_solid() { return {"soft", 1.0e8, 0.3, 2500.0}; }
+SimulationConfig rolling_sphere(RollingModel model) { return rolling::rolling_sphere(model, kSpeed); }
 
-// The sphere resting on the plane z = 0 at its static equilibrium overlap, m g = 4/3 E* sqrt(R)
-// d^1.5, rolling in +x without slip: v = (v0, 0, 0), w = (0, v0 / c, 0), c = R - d/2 (the
-// contact point's velocity v - c w x n vanishes).
-SimulationConfig rolling_sphere(RollingModel model) {
-  SpherePlane s;
-  s.sphere = s.plane = soft_solid();
-  s.radius = kRadius;
-  s.law = ContactLaw{0.5, 0.5, kMuR};
-  s.dt = kDt;
-  s.gravity = {0, 0, -kGravity};
-  s.rolling = model;
-  s.domain_half_width = 0.2;  // the sphere rolls ~3 cm
-  const Effective e = effective(s.sphere, kRadius, s.plane, 0.0);
-  const double overlap =
-      std::pow(3.0 * e.m_eff * kGravity / (4.0 * e.e_star * std::sqrt(kRadius)), 2.0 / 3.0);
-  s.gap = -overlap;
-  s.velocity = {kSpeed, 0, 0};
-  s.angular_velocity = {0, kSpeed / (kRadius - 0.5 * overlap), 0};
-  return sphere_plane_scene(s);
-}
-
-struct Trace {
-  std::vector<double> t, x, v, slip;
-};
-
-// Runs `seconds` of simulated time, sampling x, v_x and the contact-point slip v_x - R w_y.
-Trace roll(Simulation& sim, double seconds, long sample_every) {
-  const ScopedThreads one_thread(1);  // one sphere
-  Trace tr;
-  const long steps = static_cast<long>(std::lround(seconds / kDt));
-  for (long k = 0; k <= steps; k += sample_every) {
-    if (k > 0) sim.advance(sample_every);
-    const ParticleState s = sim.download(std::vector<int64_t>{0});
-    tr.t.push_back(sim.time());
-    tr.x.push_back(s.position[0].x);
-    tr.v.push_back(s.velocity[0].x);
-    tr.slip.push_back(s.velocity[0].x - kRadius * s.angular_velocity[0].y);
-  }
-  return tr;
+// The contact-point slip v_x - R w_y of each sample.
+std::vector<double> slip(const Trace& tr) {
+  std::vector<double> s(tr.v.size());
+  for (std::size_t k = 0; k < s.size(); ++k) s[k] = tr.v[k] - kRadius * tr.w[k];
+  return s;
 }
 
 // Least-squares slope of v(t) over t in [t0, t1].
@@ -104,7 +72,7 @@ void check_deceleration(RollingModel model, const char* name, const Trace& tr) {
   std::printf("[ rolling %-5s] fitted deceleration %.5f m/s^2, 5/7 mu_r g = %.5f  (ratio %.5f)\n",
               name, a, kDeceleration, a / kDeceleration);
   EXPECT_NEAR(a / kDeceleration, 1.0, 0.02) << name;
-  EXPECT_LT(max_abs_over(tr.slip, tr, 0.0, kStopTime - 0.03), 0.01 * kSpeed) << name;
+  EXPECT_LT(max_abs_over(slip(tr), tr, 0.0, kStopTime - 0.03), 0.01 * kSpeed) << name;
   (void)model;
 }
 

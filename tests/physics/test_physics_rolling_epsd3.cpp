@@ -23,55 +23,21 @@
 #include <vector>
 
 #include "kernels/contact/contact_models.h"
+#include "physics/rolling_sphere.h"
 #include "physics_helpers.h"
 
 namespace odem::test {
 namespace {
 
-constexpr double kRadius = 0.005, kGravity = 9.81, kMuR = 0.1, kDt = 1e-5, kStiffness = 2.25;
+using namespace rolling;
+constexpr double kStiffness = 2.25;
 
-Material soft_solid() { return {"soft", 1.0e8, 0.3, 2500.0}; }
-
-// The sphere resting on the plane z = 0 at its static equilibrium overlap, rolling in +x without
-// slip at speed v0 (w = v0 / c, c = R - d/2).
+// The rolling sphere of tests/physics/rolling_sphere.h with epsd3: k_rs and the pair's eta_r.
 SimulationConfig rolling_sphere(double v0, double eta_r) {
-  SpherePlane s;
-  s.sphere = s.plane = soft_solid();
-  s.radius = kRadius;
-  s.law = ContactLaw{0.5, 0.5, kMuR};
-  s.dt = kDt;
-  s.gravity = {0, 0, -kGravity};
-  s.rolling = RollingModel::epsd3;
-  s.domain_half_width = 0.2;
-  const Effective e = effective(s.sphere, kRadius, s.plane, 0.0);
-  const double overlap =
-      std::pow(3.0 * e.m_eff * kGravity / (4.0 * e.e_star * std::sqrt(kRadius)), 2.0 / 3.0);
-  s.gap = -overlap;
-  s.velocity = {v0, 0, 0};
-  s.angular_velocity = {0, v0 / (kRadius - 0.5 * overlap), 0};
-  SimulationConfig c = sphere_plane_scene(s);
+  SimulationConfig c = rolling::rolling_sphere(RollingModel::epsd3, v0);
   c.rolling_stiffness = kStiffness;
   for (MaterialPair& p : c.pairs) p.rolling_viscous_damping = eta_r;
   return c;
-}
-
-struct Trace {
-  std::vector<double> t, x, v, w;
-};
-
-Trace roll(Simulation& sim, double seconds, long sample_every) {
-  const ScopedThreads one_thread(1);
-  Trace tr;
-  const long steps = static_cast<long>(std::lround(seconds / kDt));
-  for (long k = 0; k <= steps; k += sample_every) {
-    if (k > 0) sim.advance(sample_every);
-    const ParticleState s = sim.download(std::vector<int64_t>{0});
-    tr.t.push_back(sim.time());
-    tr.x.push_back(s.position[0].x);
-    tr.v.push_back(s.velocity[0].x);
-    tr.w.push_back(s.angular_velocity[0].y);
-  }
-  return tr;
 }
 
 // The torque law against the LIGGGHTS formulas: from a zero spring under a constant rolling
