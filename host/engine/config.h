@@ -9,6 +9,7 @@
 #include "kernels/contact/contact_models.h"
 #include "kernels/core/vec3.h"
 #include "kernels/core/walls.h"
+#include "kernels/neighbor/neighbor_view.h"
 
 namespace odem {
 
@@ -135,6 +136,11 @@ struct SimulationConfig {
   double characteristic_velocity = 0.0;  // m/s, hooke's stiffness (0: not hooke)
   RollingModel rolling = RollingModel::none;
   double rolling_stiffness = 0.0;  // k_rs of rolling epsd3 (0: not epsd3)
+  // [contact] history_update: how the stored springs follow the turning contact
+  // (kernels/contact/tangential_history.h; LIGGGHTS 3.8's by default).
+  HistoryUpdate history_update = HistoryUpdate::liggghts;
+  // [contact] history_reset: when an ended pair contact's springs are cleared (pair_forces.h).
+  HistoryReset history_reset = HistoryReset::at_separation;
   double skin = 0.0;            // m; 0 = 0.1 * largest diameter
   // Contact storage reserved at a neighbour build for the pairs not touching then that start to
   // touch before the next one, as a fraction of the pairs touching at the build; it grows when

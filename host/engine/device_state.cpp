@@ -119,6 +119,7 @@ DeviceState::DeviceState(const SimulationConfig& c) : cfg(c) {
   const double r_max = largest_radius(cfg.particles);
   skin = cfg.skin > 0.0 ? cfg.skin : 0.2 * r_max;
   grid = grid_of(cfg, r_max, skin);
+  neighbors.history().set_reset(cfg.history_reset);
   upload_particles(cfg, particles);
   const std::vector<PairParams> table = build_pair_table(cfg);
   params.resize(table.size());

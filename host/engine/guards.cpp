@@ -103,7 +103,7 @@ void check_overlaps(DeviceState& s, long step) {
 }
 
 double total_energy(DeviceState& s) {
-  const MechanicalEnergy e = with_contact_law(s.cfg.normal, s.cfg.rolling, [&](auto law) {
+  const MechanicalEnergy e = with_contact_law(s.cfg.normal, s.cfg.rolling, s.cfg.history_update, [&](auto law) {
     return particle_and_contact_energy<decltype(law)>(
         s.particles.view(), s.neighbors.view(), s.neighbors.history().view(),
         s.shares.view().touching, s.walls.data(), s.wall_list.view(), s.params.data(),

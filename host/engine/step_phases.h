@@ -126,7 +126,7 @@ class StepPhases : public DeviceState {
   // drift's largest squared displacement (0 without drift).
   double compute_forces(double dt, bool kick, bool drift = false) {
     // The contact law the case chose (kernels/contact/contact_models.h).
-    return with_contact_law(cfg.normal, cfg.rolling, [&](auto law) {
+    return with_contact_law(cfg.normal, cfg.rolling, cfg.history_update, [&](auto law) {
       return compute_forces_rolling<decltype(law)>(dt, kick, drift);
     });
   }

@@ -131,7 +131,7 @@ std::size_t model_choice(const Value& v, const char* const (&names)[N]) {
 void read_contact(const Table& root, SimulationConfig& config) {
   const auto contact =
       root.optional_table("contact", {"normal", "characteristic_velocity", "rolling",
-                                      "rolling_stiffness"});
+                                      "rolling_stiffness", "history_update", "history_reset"});
   if (!contact) return;
   if (const auto normal = contact->find("normal"))
     config.normal = static_cast<NormalModel>(model_choice(*normal, kNormalModelNames));
@@ -154,6 +154,10 @@ void read_contact(const Table& root, SimulationConfig& config) {
   } else {
     contact->forbid("rolling_stiffness", "applies only to contact.rolling = \"epsd3\"");
   }
+  if (const auto update = contact->find("history_update"))
+    config.history_update = static_cast<HistoryUpdate>(model_choice(*update, kHistoryUpdateNames));
+  if (const auto reset = contact->find("history_reset"))
+    config.history_reset = static_cast<HistoryReset>(model_choice(*reset, kHistoryResetNames));
 }
 
 void read_materials(const Table& root, SimulationConfig& config) {

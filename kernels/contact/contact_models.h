@@ -1,6 +1,7 @@
 // The contact models, registered in one place. A contact law is a normal model (its tangential
-// part is the shared history spring, kernels/contact/tangential_history.h) and a rolling model,
-// chosen per scene by the case ([contact] normal / rolling, cases/README.md).
+// part is the shared history spring, kernels/contact/tangential_history.h), a rolling model and
+// the history update (how the stored springs follow the turning contact, tangential_history.h),
+// chosen per scene by the case ([contact] normal / rolling / history_update, cases/README.md).
 //
 // A normal model is one header (kernels/contact/normal_*.h) with a struct of:
 //   contact_time_name                       the dt check's words for its contact time
@@ -36,10 +37,12 @@ namespace odem {
 
 enum class NormalModel { hertz = 0, hooke = 1 };
 enum class RollingModel { none = 0, cdt = 1, epsd2 = 2, epsd3 = 3 };
+enum class HistoryUpdate { liggghts = 0, objective = 1 };
 
 // The case reader's words, in enum order (host/scene/case_file.cpp).
 inline constexpr const char* kNormalModelNames[] = {"hertz", "hooke"};
 inline constexpr const char* kRollingModelNames[] = {"none", "cdt", "epsd2", "epsd3"};
+inline constexpr const char* kHistoryUpdateNames[] = {"liggghts", "objective"};
 
 // The per-material-pair parameters of every registered model, one table entry (indexed by
 // material_a * n_materials + material_b): each model reads its own Params base.
@@ -55,11 +58,12 @@ struct PairParamsOf : SharedPairParams, Models::Params... {
 using PairParams = PairParamsOf<HertzNormal, HookeNormal, NoRolling, CdtRolling, Epsd2Rolling,
                                 Epsd3Rolling>;
 
-// A normal model and a rolling model: the kernels' template parameter.
-template <class Normal_, class Rolling_>
+// A normal model, a rolling model and a history update: the kernels' template parameter.
+template <class Normal_, class Rolling_, class History_ = LiggghtsHistory>
 struct ModelPair {
   using Normal = Normal_;
   using Rolling = Rolling_;
+  using History = History_;
 };
 
 // f(ModelPair<N, R>{}) for the models chosen at run time: the one dispatch from the case's
@@ -85,10 +89,19 @@ decltype(auto) with_rolling_model(RollingModel m, F&& f) {
 }
 
 template <class F>
-decltype(auto) with_contact_law(NormalModel normal, RollingModel rolling, F&& f) {
+decltype(auto) with_history_update(HistoryUpdate h, F&& f) {
+  if (h == HistoryUpdate::objective) return f(ObjectiveHistory{});
+  return f(LiggghtsHistory{});
+}
+
+template <class F>
+decltype(auto) with_contact_law(NormalModel normal, RollingModel rolling, HistoryUpdate history,
+                                F&& f) {
   return with_normal_model(normal, [&](auto n) {
     return with_rolling_model(rolling, [&](auto r) {
-      return f(ModelPair<decltype(n), decltype(r)>{});
+      return with_history_update(history, [&](auto h) {
+        return f(ModelPair<decltype(n), decltype(r), decltype(h)>{});
+      });
     });
   });
 }
@@ -103,8 +116,10 @@ struct ContactForce {
 
 // The contact law of one contact, particle-particle or particle-wall (a wall has infinite
 // radius and mass: R* = r_i, m* = m_i, mr2_eff = m_i r_i^2). n: unit normal from j to i;
-// overlap > 0; v_rel: velocity of i's contact point relative to j's; omega_rel = w_i - w_j.
-// Advances the tangential spring (shear) and the rolling spring (roll, if the model has one).
+// overlap > 0; v_rel: velocity of i's contact point relative to j's; omega_rel = w_i - w_j (at a
+// wall LIGGGHTS' contact-point spin, kernels/loops/wall_forces.h). Advances the tangential
+// spring (shear) and the rolling spring (roll, if the model has one) by the law's History,
+// in LIGGGHTS' order: normal force, tangential force, rolling torque.
 template <class Law>
 ODEM_ALWAYS_INLINE ContactForce contact_law(Vec3 n, double overlap, Vec3 v_rel, Vec3 omega_rel,
                                             double r_eff, double m_eff, double mr2_eff,
@@ -112,15 +127,18 @@ ODEM_ALWAYS_INLINE ContactForce contact_law(Vec3 n, double overlap, Vec3 v_rel, 
                                             Vec3& roll) {
   using Normal = typename Law::Normal;
   using Rolling = typename Law::Rolling;
+  using History = typename Law::History;
   const double v_n = dot(v_rel, n);
   // The models' parameters as copies, not as references to PairParams' bases: with a base
   // reference GCC 12 does not vectorise the CPU pair kernel's batch loop (0.56x speed, measured).
   const typename Normal::Params np = pp;
   const NormalForce f = Normal::force(np, overlap, v_n, r_eff, m_eff);
   const Vec3 v_t = v_rel - v_n * n;
-  const Vec3 ft = tangential_history_force(n, v_t, f.fn, f.k_t, f.gamma_t, pp.friction, dt, shear);
+  const Vec3 ft = tangential_history_force<History>(n, v_t, f.fn, f.k_t, f.gamma_t, pp.friction,
+                                                    dt, shear);
   const typename Rolling::Params rp = pp;
-  const Vec3 m_r = Rolling::torque(rp, RollingContact{n, omega_rel, r_eff, mr2_eff, f,
+  if constexpr (Rolling::has_spring) roll = History::carry_rolling(roll, n);
+  const Vec3 m_r = Rolling::torque(rp, RollingContact{n, omega_rel, overlap, r_eff, mr2_eff, f,
                                                       pp.rolling_friction}, dt, roll);
   return {f.fn, ft, m_r};
 }

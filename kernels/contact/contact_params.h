@@ -43,11 +43,13 @@ struct ContactStiffness {
   double k_n, k_t;
 };
 
-// What a rolling model sees of a contact. omega_rel = w_i - w_j (w_i at a wall);
+// What a rolling model sees of a contact. omega_rel = w_i - w_j (at a wall LIGGGHTS' contact-
+// point spin c_i w_i / |x_i - wall|, kernels/loops/wall_forces.h);
 // mr2_eff = 1 / (1/(m_i r_i^2) + 1/(m_j r_j^2)) (m_i r_i^2 at a wall; 0 if both are fixed).
 struct RollingContact {
   Vec3 n;
   Vec3 omega_rel;
+  double overlap;  // d (cdt's elastic normal force k_n d)
   double r_eff, mr2_eff;
   NormalForce normal;
   double mu_r;

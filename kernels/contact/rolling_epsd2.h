@@ -3,14 +3,15 @@
 // without its viscous part). omega_r is the rolling part of the relative angular velocity,
 // omega_rel with its component along n removed (twisting is not rolling):
 //
-//   M_r += -k_r omega_r dt (M_r first turned into the current tangent plane, keeping its length),
-//   k_r = k_t R*^2,  |M_r| <= mu_r R* |F_n|   (on particle i; j receives -M_r)
-//   stored energy |M_r|^2 / (2 k_r)
+//   M_r += -k_r omega_r dt,  k_r = k_t R*^2,  |M_r| <= mu_r R* |F_n| (scaled down to it)
+//   (on particle i; j receives -M_r); stored energy |M_r|^2 / (2 k_r).
+// The spring M_r comes as the history update left it (contact_law: kept as it is by default, as
+// LIGGGHTS' calcRollTorque, or turned into the tangent plane, kernels/contact/tangential_history.h).
+// At a wall omega_rel is LIGGGHTS' contact-point spin (kernels/loops/wall_forces.h).
 //
 // The interface every rolling model has is described in kernels/contact/contact_models.h.
 #pragma once
 #include "kernels/contact/contact_params.h"
-#include "kernels/contact/tangential_history.h"
 
 ODEM_DEVICE_BEGIN
 namespace odem {
@@ -29,7 +30,7 @@ struct Epsd2Rolling {
     const Vec3 omega_r = c.omega_rel - dot(c.omega_rel, c.n) * c.n;
     const double m_max = c.mu_r * c.r_eff * std::fabs(c.normal.fn);
     const double k_r = stiffness(p, {c.normal.k_n, c.normal.k_t}, c.r_eff, c.mu_r);
-    spring = rotate_into_plane(spring, c.n) - (k_r * dt) * omega_r;
+    spring = spring - (k_r * dt) * omega_r;
     const double m = norm(spring);
     if (m > m_max) spring = (m_max / m) * spring;
     return spring;

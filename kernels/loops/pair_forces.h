@@ -48,10 +48,13 @@ struct PartnerShareView {
 
 ODEM_DEVICE_BEGIN
 
-// Contact c stops touching: its history is forgotten and its partner share (at q) zeroed.
+// Contact c stops touching: its history is forgotten (unless h.keep_ended: history_reset =
+// at_rebuild, kernels/neighbor/neighbor_view.h) and its partner share (at q) zeroed.
 inline void end_pair_contact(int c, int q, const PairHistoryView& h, const PartnerShareView& share) {
-  h.shear_x[c] = h.shear_y[c] = h.shear_z[c] = 0.0;
-  h.roll_x[c] = h.roll_y[c] = h.roll_z[c] = 0.0;
+  if (!h.keep_ended) {
+    h.shear_x[c] = h.shear_y[c] = h.shear_z[c] = 0.0;
+    h.roll_x[c] = h.roll_y[c] = h.roll_z[c] = 0.0;
+  }
   share.fx[q] = share.fy[q] = share.fz[q] = 0.0;
   share.tx[q] = share.ty[q] = share.tz[q] = 0.0;
 }

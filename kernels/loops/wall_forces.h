@@ -4,7 +4,11 @@
 // the unit normal n from the wall to the particle, kernels/core/walls.h), is below r_i: overlap
 // d = r_i - d_w, the contact law with the wall as a body of infinite radius and mass (R* = r_i,
 // m* = m_i, kernels/contact/contact_models.h), contact point at c_i = r_i - d/2 from the centre,
-// contact-point velocity v = v_i - c_i w_i x n, torque -c_i n x F_t + M_r.
+// contact-point velocity v = v_i - c_i w_i x n, torque -c_i n x F_t + M_r. The rolling models
+// see the law's History::wall_spin: by default LIGGGHTS' contact-point spin c_i w_i / d_w
+// (LIGGGHTS-PUBLIC 3.8 surface_model_default.h, the wall branch of surfacesIntersect: wr =
+// cr omega_i rinv, used by rolling_model_*.h), a factor 1 + d/(2 d_w) on w_i in the EPSD2/EPSD3
+// spring increment and dashpot (kernels/contact/tangential_history.h).
 // Each entry's force and torque are stored with it (zero when not in contact) and added per
 // particle, in wall order, by the force assembly (kernels/loops/force_assembly.h).
 //
@@ -42,12 +46,13 @@ ODEM_ALWAYS_INLINE void wall_entry_force(const ParticleView p, const Wall* walls
   const double ci = ri - 0.5 * overlap;
   const Vec3 wi = load3(p.wx, p.wy, p.wz, i);
   const Vec3 v_rel = load3(p.vx, p.vy, p.vz, i) - ci * cross(wi, nrm);
+  const Vec3 spin = Law::History::wall_spin(wi, ci, touching ? 1.0 / dist : 1.0);
   const double inv_m = p.inv_mass[i];
   const PairParams& pp = params[p.material[i] * n_materials + wall.material];
   const double m_eff = inv_m > 0.0 ? 1.0 / inv_m : 0.0;
   Vec3 shear = load3(wl.shear_x, wl.shear_y, wl.shear_z, k);
   Vec3 roll = load3(wl.roll_x, wl.roll_y, wl.roll_z, k);
-  const ContactForce c = contact_law<Law>(nrm, overlap, v_rel, wi, ri, m_eff, ri * ri * m_eff,
+  const ContactForce c = contact_law<Law>(nrm, overlap, v_rel, spin, ri, m_eff, ri * ri * m_eff,
                                           pp, dt, shear, roll);
   store3(wl.shear_x, wl.shear_y, wl.shear_z, k, kept_if(touching, shear));
   if constexpr (Law::Rolling::has_spring)

@@ -48,7 +48,12 @@ class PairHistory {
  public:
   static constexpr int kFields = 6;
   void resize(std::size_t n) { for (auto& a : f_) a.resize(n); }
-  PairHistoryView view() { return view_of(f_); }
+  PairHistoryView view() {
+    PairHistoryView v = view_of(f_);
+    v.keep_ended = reset_ == HistoryReset::at_rebuild;
+    return v;
+  }
+  void set_reset(HistoryReset r) { reset_ = r; }
   DeviceArray<double>& field(int k) { return f_[k]; }
   // The history fields in six other per-slot arrays (NeighborList::build).
   static PairHistoryView view_of(DeviceArray<double>* f) {
@@ -67,6 +72,7 @@ class PairHistory {
 
  private:
   DeviceArray<double> f_[kFields];
+  HistoryReset reset_ = HistoryReset::at_separation;
 };
 
 class NeighborList {

@@ -110,10 +110,25 @@ inline bool held_by_bond(int s, const int32_t* bond_of_slot, const uint8_t* bond
 }
 ODEM_DEVICE_END
 
-// History of a pair contact, one entry per contact. All zero while the pair does not touch.
+// When the springs of a pair contact that stopped touching are cleared ([contact] history_reset):
+//   at_separation  (default) at once: a pair that touches again starts from zero springs.
+//   at_rebuild     at the next neighbour-list build, as LIGGGHTS 3.8 does with its default
+//                  contact distance factor 1 (pair_gran_base.h: surfacesClose, which clears the
+//                  history, runs only for rsq < factor^2 radsum^2 when rsq >= radsum^2 - never
+//                  with factor 1; neigh_gran.cpp carries a history at a build only for pairs that
+//                  touch then). A pair that parts and touches again before the next build resumes
+//                  its old springs: the result depends on when the lists are rebuilt (the skin),
+//                  which is why it is not the default. Walls clear at separation in both (LIGGGHTS
+//                  fix_wall_gran.cpp, post_force_primitive).
+enum class HistoryReset { at_separation = 0, at_rebuild = 1 };
+inline constexpr const char* kHistoryResetNames[] = {"at_separation", "at_rebuild"};
+
+// History of a pair contact, one entry per contact. All zero while the pair does not touch,
+// unless keep_ended (history_reset = at_rebuild) keeps an ended contact's until the next build.
 struct PairHistoryView {
   double *shear_x, *shear_y, *shear_z;  // tangential spring xi (m), owner's side
   double *roll_x, *roll_y, *roll_z;     // rolling spring torque M_r (N m) on the owner (EPSD2)
+  bool keep_ended = false;              // an ended contact keeps its springs (at_rebuild)
 };
 
 }  // namespace odem

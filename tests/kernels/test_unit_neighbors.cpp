@@ -126,7 +126,11 @@ BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v
     const Vec3 v_rel = v[i] - ci * cross(w[i], wc.n);
     const PairParams& pp = table[s.material[i] * nm + c.walls[wc.wall].wall.material];
     Vec3 shear{0, 0, 0}, roll{0, 0, 0};
-    const ContactForce h = contact_law<Law>(wc.n, wc.overlap, v_rel, w[i], ri, mass(i),
+    // The rolling models see LIGGGHTS' contact-point spin c_i w_i / d_w at a wall (history_update
+    // "liggghts"), w_i itself with "objective".
+    const Vec3 spin = c.history_update == HistoryUpdate::liggghts
+                          ? (1.0 / (ri - wc.overlap)) * (ci * w[i]) : w[i];
+    const ContactForce h = contact_law<Law>(wc.n, wc.overlap, v_rel, spin, ri, mass(i),
                                             mass(i) * ri * ri, pp, dt, shear, roll);
     const Vec3 m_r = h.m_r;
     const Vec3 f = h.fn * wc.n + h.ft;
@@ -142,7 +146,7 @@ BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v
 BruteForce brute_force_forces(RollingModel model, const ParticleState& s,
                               const std::vector<Vec3>& v, const std::vector<Vec3>& w,
                               const SimulationConfig& c, double dt) {
-  return with_contact_law(c.normal, model, [&](auto law) {
+  return with_contact_law(c.normal, model, c.history_update, [&](auto law) {
     return brute_force_forces<decltype(law)>(s, v, w, c, dt);
   });
 }

@@ -57,7 +57,7 @@ TEST(RollingEpsd3, TorqueAndEnergyMatchTheLiggghtsFormulas) {
   const double r_eff = kRadius, mr2 = 1.3e-3 * kRadius * kRadius, dt = 1e-5;
   const NormalForce f{0.0128, 7000.0, 12000.0, 0.0};
   const Vec3 n{0, 0, 1}, omega_rel{0, 2.0, 0.5};  // rolling part (0, 2, 0)
-  const RollingContact c{n, omega_rel, r_eff, mr2, f, kMuR};
+  const RollingContact c{n, omega_rel, f.fn / f.k_n, r_eff, mr2, f, kMuR};
   const double k_r = kStiffness * f.k_n * kMuR * kMuR * r_eff * r_eff;
   const double c_r = 0.3 * 2.0 * std::sqrt(1.4 * mr2 * k_r);
   const double m_max = kMuR * r_eff * f.fn;

@@ -119,9 +119,13 @@ TEST_F(Resume, AfterSigtermMatchesStraightRun) {
 // case at `step`, written with output.checkpoint_every = every.
 const std::string kCheckpoints = std::string(ODEM_SOURCE_DIR) + "/tests/data/checkpoints/";
 
+// The stored checkpoints were written before issue 29 made LIGGGHTS' history update the default:
+// they are resumed (and compared with straight runs) under the conventions they were made with,
+// contact.history_update = "objective" (kernels/contact/tangential_history.h).
 std::vector<std::string> run_args(long steps, const std::string& every, std::vector<std::string> args) {
   for (const std::string& a : {std::string("simulation.steps=") + std::to_string(steps),
-                               "output.checkpoint_every=" + every})
+                               "output.checkpoint_every=" + every,
+                               std::string("contact.history_update=\"objective\"")})
     args.insert(args.end(), {"--set", a});
   return args;
 }
