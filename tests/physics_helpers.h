@@ -225,7 +225,7 @@ inline std::vector<WallContact> brute_force_wall_contacts(const ParticleState& s
     for (int i = 0; i < static_cast<int>(s.size()); ++i) {
       double dist;
       Vec3 nrm;
-      if (!wall_distance(walls[w].wall, s.position[i], dist, nrm) || dist >= s.radius[i]) continue;
+      if (!wall_distance(walls[w].wall, s.position[i], dist, nrm) || dist > s.radius[i]) continue;
       out.push_back({i, w, nrm, s.radius[i] - dist});
     }
   }

@@ -10,9 +10,14 @@
 
 namespace odem {
 
+// F(t0) for the first half-kick as LIGGGHTS' set-up pass computes it (Verlet::setup with
+// shearupdate = 0): the tangential springs do not advance, the rolling torques have one step's
+// spring increment, and nothing is kept (SpringSteps, kernels/contact/contact_params.h); a
+// contact rolling at t0 feels it. Bonds (odem's own) get no spring increment there.
 StepPhases::StepPhases(const SimulationConfig& c) : DeviceState(c) {
   rebuild(/*carry_history=*/false);
-  compute_forces(/*dt=*/0.0, /*kick=*/false);  // F(t0) for the first half-kick; no history
+  compute_forces(cfg.dt, /*kick=*/false, /*drift=*/false, /*setup=*/true);
+  forget_contact_springs();
   if (cfg.max_energy_growth > 0.0) check_energy(*this, step, guards);  // the reference: the energy at start
 }
 
@@ -32,6 +37,16 @@ void StepPhases::advance(long steps) {
       if (cfg.max_energy_growth > 0.0) check_energy(*this, step, guards);
     }
   }
+}
+
+void StepPhases::forget_contact_springs() {
+  std::vector<double> zero;
+  auto clear = [&](DeviceArray<double>& a) {
+    zero.assign(a.size(), 0.0);
+    a.upload(zero.data(), zero.size());
+  };
+  for (int k = 0; k < PairHistory::kFields; ++k) clear(neighbors.history().field(k));
+  for (int k = 0; k < WallList::kHistoryFields; ++k) clear(wall_list.history_field(k));
 }
 
 double StepPhases::half_kick_and_drift(double dt) {

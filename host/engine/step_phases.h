@@ -64,7 +64,7 @@ class StepPhases : public DeviceState {
   // start-up: forces only); assemble() kicks by dt_kick (0: forces only).
   // The far pairs that start to touch get their contacts after the kernel (kernels/neighbor/neighbor_list.h).
   template <class Law, bool HasBonds>
-  void pair_forces(double dt) {
+  void pair_forces(SpringSteps dt) {
     const long wanted = compute_pair_forces<Law, HasBonds>(
         particles.view(), neighbors.view(), neighbors.cpu_pair_view(), neighbors.history().view(),
         shares.view(), params.data(), n_materials, bond_of_slot.data(), bonds.view().broken, dt);
@@ -81,7 +81,7 @@ class StepPhases : public DeviceState {
   long bond_forces(double dt) { return compute_bond_forces(particles.view(), bonds.view(), bond_params, dt, step); }
 
   template <class Law>
-  void wall_forces(double dt) {
+  void wall_forces(SpringSteps dt) {
     compute_wall_forces<Law>(particles.view(), walls.data(), wall_list.view(), wall_list.entries(),
                              params.data(), n_materials, dt);
   }
@@ -97,13 +97,14 @@ class StepPhases : public DeviceState {
   }
 
   template <class Law, bool HasWalls, bool HasBonds>
-  double compute_forces_for(double dt, bool kick, bool drift) {
+  double compute_forces_for(double dt, bool kick, bool drift, bool setup) {
     const double t0 = omp_get_wtime();
-    pair_forces<Law, HasBonds>(dt);
+    const SpringSteps springs = setup ? SpringSteps(0.0, dt) : SpringSteps(dt);
+    pair_forces<Law, HasBonds>(springs);
     const double t1 = omp_get_wtime();
-    if constexpr (HasBonds) counters.broken_bonds += bond_forces(dt);
+    if constexpr (HasBonds) counters.broken_bonds += bond_forces(setup ? 0.0 : dt);
     const double t2 = omp_get_wtime();
-    if constexpr (HasWalls) wall_forces<Law>(dt);
+    if constexpr (HasWalls) wall_forces<Law>(springs);
     const double max_disp2 = assemble<HasWalls, HasBonds>(kick ? cfg.dt : 0.0, drift ? cfg.dt : 0.0);
     counters.force_seconds += t1 - t0;
     counters.bond_seconds += t2 - t1;
@@ -113,23 +114,28 @@ class StepPhases : public DeviceState {
 
   // Picks the kernel specialisation for the features this scene uses.
   template <class Law>
-  double compute_forces_rolling(double dt, bool kick, bool drift) {
+  double compute_forces_rolling(double dt, bool kick, bool drift, bool setup) {
     const bool w = walls.size() > 0, b = has_bonds();
-    if (w && b) return compute_forces_for<Law, true, true>(dt, kick, drift);
-    if (w) return compute_forces_for<Law, true, false>(dt, kick, drift);
-    if (b) return compute_forces_for<Law, false, true>(dt, kick, drift);
-    return compute_forces_for<Law, false, false>(dt, kick, drift);
+    if (w && b) return compute_forces_for<Law, true, true>(dt, kick, drift, setup);
+    if (w) return compute_forces_for<Law, true, false>(dt, kick, drift, setup);
+    if (b) return compute_forces_for<Law, false, true>(dt, kick, drift, setup);
+    return compute_forces_for<Law, false, false>(dt, kick, drift, setup);
   }
 
   // The forces at the current positions (dt advances the springs), then with kick the second
   // half-kick, and with drift the next step's first half-kick and drift as well; returns the
-  // drift's largest squared displacement (0 without drift).
-  double compute_forces(double dt, bool kick, bool drift = false) {
+  // drift's largest squared displacement (0 without drift). setup: the start-up pass
+  // (StepPhases::StepPhases): the tangential and bond springs do not advance, the rolling torque
+  // has one step's increment (SpringSteps, kernels/contact/contact_params.h).
+  double compute_forces(double dt, bool kick, bool drift = false, bool setup = false) {
     // The contact law the case chose (kernels/contact/contact_models.h).
     return with_contact_law(cfg.normal, cfg.rolling, cfg.history_update, [&](auto law) {
-      return compute_forces_rolling<decltype(law)>(dt, kick, drift);
+      return compute_forces_rolling<decltype(law)>(dt, kick, drift, setup);
     });
   }
+
+  // Every contact spring, pairs and walls, back to zero (after the start-up pass).
+  void forget_contact_springs();
 
  private:
   // The particles the sort put past `kept` (outside the domain, outside_domain = remove) are

@@ -123,7 +123,7 @@ struct ContactForce {
 template <class Law>
 ODEM_ALWAYS_INLINE ContactForce contact_law(Vec3 n, double overlap, Vec3 v_rel, Vec3 omega_rel,
                                             double r_eff, double m_eff, double mr2_eff,
-                                            const PairParams& pp, double dt, Vec3& shear,
+                                            const PairParams& pp, SpringSteps dt, Vec3& shear,
                                             Vec3& roll) {
   using Normal = typename Law::Normal;
   using Rolling = typename Law::Rolling;
@@ -135,11 +135,11 @@ ODEM_ALWAYS_INLINE ContactForce contact_law(Vec3 n, double overlap, Vec3 v_rel, 
   const NormalForce f = Normal::force(np, overlap, v_n, r_eff, m_eff);
   const Vec3 v_t = v_rel - v_n * n;
   const Vec3 ft = tangential_history_force<History>(n, v_t, f.fn, f.k_t, f.gamma_t, pp.friction,
-                                                    dt, shear);
+                                                    dt.tangential, shear);
   const typename Rolling::Params rp = pp;
   if constexpr (Rolling::has_spring) roll = History::carry_rolling(roll, n);
   const Vec3 m_r = Rolling::torque(rp, RollingContact{n, omega_rel, overlap, r_eff, mr2_eff, f,
-                                                      pp.rolling_friction}, dt, roll);
+                                                      pp.rolling_friction}, dt.rolling, roll);
   return {f.fn, ft, m_r};
 }
 

@@ -55,6 +55,17 @@ struct RollingContact {
   double mu_r;
 };
 
+// The time steps a contact's springs advance by: one step's dt for both in every step; in the
+// start-up pass (StepPhases::StepPhases, as LIGGGHTS' setup with shearupdate = 0) the tangential
+// spring does not advance (tangential_model_history.h adds v_t dt only with update_history) while
+// the rolling torque includes one step's increment k_r dt w_r (rolling_model_epsd2.h / epsd3.h
+// add it always and only the saving waits for update_history).
+struct SpringSteps {
+  double tangential, rolling;
+  SpringSteps(double dt) : tangential(dt), rolling(dt) {}  // a step: both advance by dt
+  SpringSteps(double t, double r) : tangential(t), rolling(r) {}
+};
+
 ODEM_DEVICE_BEGIN
 // The reduced mass m* = 1 / (1/m_i + 1/m_j) from the inverse masses (0 if both are fixed).
 inline double reduced_from_inverses(double inv_m_i, double inv_m_j) {

@@ -4,7 +4,7 @@
 // velocity, omega_rel with its component along n removed (twisting is not rolling):
 //
 //   k_r = k_rs k_n mu_r^2 R*^2        (k_rs: [contact] rolling_stiffness, LIGGGHTS
-//                                       coeffRollingStiffness; k_n of the normal model)
+//                                       rollingStiffness; k_n of the normal model)
 //   M_r,k += -k_r omega_r dt          (M_r,k as the history update left it: kept as it is by
 //                                       default, as LIGGGHTS; kernels/contact/tangential_history.h)
 //   if |M_r,k| > M_m = mu_r R* |F_n|:  M_r,k scaled to |M_r,k| = M_m, M_r = M_r,k (no dashpot at

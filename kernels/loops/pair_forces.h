@@ -73,7 +73,7 @@ ODEM_ALWAYS_INLINE PairContactResult pair_contact_force(const ParticleView p, in
                                                         int c, Vec3 d, double rsq,
                                                         const PairHistoryView h,
                                                         const PairParams* params,
-                                                        int n_materials, double dt) {
+                                                        int n_materials, SpringSteps dt) {
   const double ri = p.radius[i], rj = p.radius[j];
   const double radsum = ri + rj;
   const double dist = std::sqrt(rsq);
@@ -180,7 +180,7 @@ ODEM_ALWAYS_INLINE bool contact_step(const NeighborView& nl, const PairHistoryVi
 template <class Law, bool HasBonds>
 inline bool slot_contact(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                          const PartnerShareView share, const PairParams* params, int n_materials,
-                         const int32_t* bond_of_slot, const uint8_t* bond_broken, double dt,
+                         const int32_t* bond_of_slot, const uint8_t* bond_broken, SpringSteps dt,
                          int i, int j, int s, int c, const int32_t* share_place,
                          long& started, PairContactResult& pc) {
   const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
@@ -220,7 +220,7 @@ constexpr int owner_rows = tj_x;  // f and t_i: the owner's share
 template <class Law, bool Far>
 ODEM_ALWAYS_INLINE void batch_contact(const ParticleView p, const NeighborView nl,
                                       const PairHistoryView h, const PartnerShareView share,
-                                      const PairParams* params, int n_materials, double dt, int s,
+                                      const PairParams* params, int n_materials, SpringSteps dt, int s,
                                       int i, int near, int c, double (*out)[kPairBatch]) {
   using namespace batch_row;
   const int j = nl.partner[s];
@@ -272,7 +272,7 @@ inline void window_overlaps(const ParticleView& p, const NeighborView& nl, const
 template <class Law, bool Far>
 ODEM_ALWAYS_INLINE void batch_forces(const ParticleView& p, const NeighborView& nl,
                                      const PairHistoryView& h, const PartnerShareView& share,
-                                     const PairParams* params, int n_materials, double dt,
+                                     const PairParams* params, int n_materials, SpringSteps dt,
                                      const int32_t* batch, const int32_t* batch_owner, int count,
                                      int near, int i0, double (*acc)[kPairBlock]) {
   double out[batch_row::rows][kPairBatch];
@@ -367,7 +367,7 @@ template <class Law, bool HasBonds>
 long pair_forces_of_block(const ParticleView p, const NeighborView nl, const uint8_t* own,
                           const PairHistoryView h, const PartnerShareView share,
                           const PairParams* params, int n_materials, const int32_t* bond_of_slot,
-                          const uint8_t* bond_broken, double dt, int i0, int i1, int part_end,
+                          const uint8_t* bond_broken, SpringSteps dt, int i0, int i1, int part_end,
                           int* fetched_to, double (*acc)[kPairBlock]) {
   open_partner_window(p, nl, i0, i1, part_end, fetched_to);
   int32_t batch[kPairBatch], batch_owner[kPairBatch];
@@ -429,7 +429,7 @@ template <class Law, bool HasBonds>
 long compute_pair_forces(const ParticleView p, const NeighborView nl, const CpuPairView cpu,
                          const PairHistoryView h, const PartnerShareView share,
                          const PairParams* params, int n_materials, const int32_t* bond_of_slot,
-                         const uint8_t* bond_broken, double dt) {
+                         const uint8_t* bond_broken, SpringSteps dt) {
   const int n = p.n;
   long wanted = 0;
 #if defined(ODEM_OFFLOAD_DEVICE)
@@ -482,7 +482,7 @@ template <class Law, bool HasBonds>
 void start_far_contacts(const ParticleView p, const NeighborView nl, const PairHistoryView h,
                         const PartnerShareView share, const PairParams* params, int n_materials,
                         const int32_t* bond_of_slot, const uint8_t* bond_broken, int32_t first,
-                        long started, double dt) {
+                        long started, SpringSteps dt) {
   const int n = p.n;
   ODEM_FOR_IF(started > NeighborList::kParallelClaims, p, nl, h, share, params, bond_of_slot,
               bond_broken)

@@ -1,7 +1,7 @@
 // Particle-wall contact forces over the wall list (kernels/neighbor/wall_list.h).
 //
 // For every listed (particle i, wall) pair whose centre distance to the wall surface, d_w (along
-// the unit normal n from the wall to the particle, kernels/core/walls.h), is below r_i: overlap
+// the unit normal n from the wall to the particle, kernels/core/walls.h), is at most r_i: overlap
 // d = r_i - d_w, the contact law with the wall as a body of infinite radius and mass (R* = r_i,
 // m* = m_i, kernels/contact/contact_models.h), contact point at c_i = r_i - d/2 from the centre,
 // contact-point velocity v = v_i - c_i w_i x n, torque -c_i n x F_t + M_r. The rolling models
@@ -34,14 +34,16 @@ inline Vec3 kept_if(bool keep, Vec3 v) {
 template <class Law>
 ODEM_ALWAYS_INLINE void wall_entry_force(const ParticleView p, const Wall* walls,
                                          const WallListView wl, const PairParams* params,
-                                         int n_materials, double dt, int k) {
+                                         int n_materials, SpringSteps dt, int k) {
   const int i = wl.particle[k];
   const Wall& wall = walls[wl.wall[k]];
   const Vec3 xi = load3(p.x, p.y, p.z, i);
   const double ri = p.radius[i];
   double dist = ri;
   Vec3 nrm{0.0, 0.0, 1.0};
-  const bool touching = wall_distance(wall, xi, dist, nrm) && dist < ri;
+  // Touching from d_w = r_i on (zero overlap included, as LIGGGHTS' fix_wall_gran.cpp
+  // post_force_primitive, `deltan <= 0`: a hooke contact has its dashpot there already).
+  const bool touching = wall_distance(wall, xi, dist, nrm) && dist <= ri;
   const double overlap = touching ? ri - dist : 0.0;
   const double ci = ri - 0.5 * overlap;
   const Vec3 wi = load3(p.wx, p.wy, p.wz, i);
@@ -69,7 +71,7 @@ constexpr int kWallBlock = 512;  // entries per block on the CPU
 // CPU: entries k0 .. k1 in one simd loop (views by value: locals the byte stores cannot alias).
 template <class Law>
 void wall_forces_of_block(const ParticleView p, const Wall* walls, const WallListView wl,
-                          const PairParams* params, int n_materials, double dt, int k0, int k1) {
+                          const PairParams* params, int n_materials, SpringSteps dt, int k0, int k1) {
 #pragma omp simd
   for (int k = k0; k < k1; ++k) wall_entry_force<Law>(p, walls, wl, params, n_materials, dt, k);
 }
@@ -77,7 +79,7 @@ void wall_forces_of_block(const ParticleView p, const Wall* walls, const WallLis
 
 template <class Law>
 void compute_wall_forces(const ParticleView p, const Wall* walls, const WallListView wl,
-                         long entries, const PairParams* params, int n_materials, double dt) {
+                         long entries, const PairParams* params, int n_materials, SpringSteps dt) {
   const int m = static_cast<int>(entries);
 #if defined(ODEM_OFFLOAD_DEVICE)
   ODEM_FOR(p, walls, wl, params)

@@ -115,6 +115,8 @@ class WallList {
   }
 
   WallListView view() { return view_of(start_, particle_, wall_, f_, touching_); }
+  static constexpr int kHistoryFields = 6;  // shear x, y, z, roll x, y, z
+  DeviceArray<double>& history_field(int k) { return f_[k]; }
   long entries() const { return entries_; }
   const uint8_t* touching() const { return touching_.data(); }
   // After the arrays were replaced (checkpoint); the forces are recomputed by every force pass.

@@ -85,7 +85,7 @@ struct BruteForce {
 
 template <class Law>
 BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v,
-                              const std::vector<Vec3>& w, const SimulationConfig& c, double dt) {
+                              const std::vector<Vec3>& w, const SimulationConfig& c, SpringSteps dt) {
   const std::vector<PairParams> table = build_pair_table(c);
   const int nm = static_cast<int>(c.materials.size());
   const std::size_t n = s.size();
@@ -145,7 +145,7 @@ BruteForce brute_force_forces(const ParticleState& s, const std::vector<Vec3>& v
 
 BruteForce brute_force_forces(RollingModel model, const ParticleState& s,
                               const std::vector<Vec3>& v, const std::vector<Vec3>& w,
-                              const SimulationConfig& c, double dt) {
+                              const SimulationConfig& c, SpringSteps dt) {
   return with_contact_law(c.normal, model, c.history_update, [&](auto law) {
     return brute_force_forces<decltype(law)>(s, v, w, c, dt);
   });
@@ -217,7 +217,8 @@ TEST(Neighbors, ContactCountsMatchBruteForce) {
   }
 }
 
-// Forces and torques at the start (t = 0, the constructor's evaluation) and after one step equal
+// Forces and torques at the start (t = 0, the constructor's evaluation: LIGGGHTS' set-up pass, no
+// tangential spring increment, one step's rolling increment, SpringSteps) and after one step equal
 // the brute-force sums to 1e-12 of the per-particle contribution scale: from rest with zero
 // velocities (then only the normal elastic force at t = 0 and the first tangential spring
 // increment dt v_t at step 1), and with random velocities (|v| <= 0.2 m/s) and spins
@@ -227,7 +228,8 @@ void check_one_step_forces(const Packing& p, const char* name) {
   const SimulationConfig c = packing_scene(p);
   Simulation sim(c);
   const ParticleState s0 = sim.download();
-  const BruteForce b0 = brute_force_forces(p.rolling, s0, s0.velocity, s0.angular_velocity, c, 0.0);
+  const BruteForce b0 = brute_force_forces(p.rolling, s0, s0.velocity, s0.angular_velocity, c,
+                                           SpringSteps(0.0, c.dt));
   const double f0 = worst_relative(s0.force, b0.force, b0.scale_f);
   const double t0 = worst_relative(s0.torque, b0.torque, b0.scale_t);
   sim.advance(1);
