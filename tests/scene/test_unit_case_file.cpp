@@ -106,6 +106,19 @@ TEST(CaseFile, Epsd3RollingStiffnessAndViscousDamping) {
   EXPECT_DOUBLE_EQ(c.pairs[1].rolling_viscous_damping, 0.0);
 }
 
+// [contact] history_update and history_reset (kernels/contact/tangential_history.h,
+// kernels/neighbor/neighbor_view.h): LIGGGHTS' update and a reset at separation by default.
+TEST(CaseFile, HistoryUpdateAndReset) {
+  const SimulationConfig d = load(with("rolling = \"epsd2\"", "rolling = \"epsd2\""));
+  EXPECT_EQ(d.history_update, HistoryUpdate::liggghts);
+  EXPECT_EQ(d.history_reset, HistoryReset::at_separation);
+  const SimulationConfig c = load(with("rolling = \"epsd2\"",
+                                       "rolling = \"epsd2\"\nhistory_update = \"objective\"\n"
+                                       "history_reset = \"at_rebuild\""));
+  EXPECT_EQ(c.history_update, HistoryUpdate::objective);
+  EXPECT_EQ(c.history_reset, HistoryReset::at_rebuild);
+}
+
 TEST(CaseFile, OptionalKeysTakeDefaults) {
   std::string text = with("name = \"base\"\n", "");
   text = with("[contact]\nrolling = \"epsd2\"\n", "", text);

@@ -93,6 +93,13 @@ std::vector<BadCase> bad_cases() {
       {"normal model far from every choice",
        with("rolling = \"epsd2\"", "normal = \"linear\"\nrolling = \"epsd2\""),
        {"contact.normal = \"linear\": unknown value (expected one of: 'hertz', 'hooke')"}},
+      {"unknown history update",
+       with("rolling = \"epsd2\"", "rolling = \"epsd2\"\nhistory_update = \"lammps\""),
+       {"contact.history_update = \"lammps\": unknown value (expected one of: 'liggghts', "
+        "'objective')"}},
+      {"history reset misspelt",
+       with("rolling = \"epsd2\"", "rolling = \"epsd2\"\nhistory_reset = \"at_rebuilt\""),
+       {"contact.history_reset = \"at_rebuilt\": unknown value; did you mean 'at_rebuild'?"}},
       {"hooke without its characteristic velocity",
        with("rolling = \"epsd2\"", "normal = \"hooke\"\nrolling = \"epsd2\""),
        {"contact: missing required key 'characteristic_velocity' (contact.normal is \"hooke\")"}},
