@@ -1,6 +1,6 @@
-// Normal model `hertz`: Hertz elastic contact with viscous damping, as LIGGGHTS'
-// `model hertz` (LIGGGHTS-PUBLIC 3.8, src/normal_model_hertz.h; Tsuji et al., Powder Technol. 71
-// (1992) 239; Di Renzo & Di Maio, Chem. Eng. Sci. 59 (2004) 525):
+// Normal model `hertz`: Hertz elastic contact with viscous damping, as LIGGGHTS' `model hertz`
+// (LIGGGHTS-PUBLIC 3.8, src/normal_model_hertz.h, NormalModel<HERTZ>::surfacesIntersect; Tsuji
+// et al., Powder Technol. 71 (1992) 239; Di Renzo & Di Maio, Chem. Eng. Sci. 59 (2004) 525):
 //
 //   S_n = 2 E* sqrt(R* d),  k_n = 4/3 E* sqrt(R* d)     (F_n,el = k_n d = 4/3 E* sqrt(R*) d^1.5)
 //   S_t = 8 G* sqrt(R* d),  k_t = S_t

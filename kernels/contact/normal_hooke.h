@@ -1,7 +1,7 @@
 // Normal model `hooke`: linear spring-dashpot, as LIGGGHTS' `model hooke` with its defaults
-// (LIGGGHTS-PUBLIC 3.8, src/normal_model_hooke.h: tangential_damping on, limitForce off,
-// viscous off, ktToKnUser off), with the shared tangential history
-// (kernels/contact/tangential_history.h). Per contact, with V the characteristic velocity
+// (LIGGGHTS-PUBLIC 3.8, src/normal_model_hooke.h, NormalModel<HOOKE>::surfacesIntersect:
+// tangential_damping on, limitForce off, viscous off, ktToKnUser off), with the shared tangential
+// history (kernels/contact/tangential_history.h). Per contact, with V the characteristic velocity
 // ([contact] characteristic_velocity):
 //
 //   k_n = 16/15 sqrt(R*) E* (15 m* V^2 / (16 sqrt(R*) E*))^(1/5),   k_t = k_n

@@ -1,12 +1,13 @@
 // Rolling model `epsd2` (elastic-plastic spring), as LIGGGHTS-PUBLIC 3.8
-// src/rolling_model_epsd2.h (Ai, Chen, Rotter & Ooi, Powder Technol. 206 (2011) 269, model C
-// without its viscous part). omega_r is the rolling part of the relative angular velocity,
-// omega_rel with its component along n removed (twisting is not rolling):
+// src/rolling_model_epsd2.h, RollingModel<ROLLING_EPSD2>::calcRollTorque (Ai, Chen, Rotter & Ooi,
+// Powder Technol. 206 (2011) 269, model C without its viscous part). omega_r is the rolling part
+// of the relative angular velocity, omega_rel with its component along n removed (twisting is
+// not rolling):
 //
 //   M_r += -k_r omega_r dt,  k_r = k_t R*^2,  |M_r| <= mu_r R* |F_n| (scaled down to it)
 //   (on particle i; j receives -M_r); stored energy |M_r|^2 / (2 k_r).
 // The spring M_r comes as the history update left it (contact_law: kept as it is by default, as
-// LIGGGHTS' calcRollTorque, or turned into the tangent plane, kernels/contact/tangential_history.h).
+// LIGGGHTS' calcRollTorque, or turned into the tangent plane; tangential_history.h).
 // At a wall omega_rel is LIGGGHTS' contact-point spin (kernels/loops/wall_forces.h).
 //
 // The interface every rolling model has is described in kernels/contact/contact_models.h.

@@ -1,7 +1,8 @@
 // Rolling model `epsd3` (elastic-plastic spring-dashpot), as LIGGGHTS-PUBLIC 3.8
-// src/rolling_model_epsd3.h (torsionTorque off, its default; Ai, Chen, Rotter & Ooi, Powder
-// Technol. 206 (2011) 269, model C). omega_r is the rolling part of the relative angular
-// velocity, omega_rel with its component along n removed (twisting is not rolling):
+// src/rolling_model_epsd3.h, RollingModel<ROLLING_EPSD3>::calcRollTorque (torsionTorque off, its
+// default; Ai, Chen, Rotter & Ooi, Powder Technol. 206 (2011) 269, model C). omega_r is the
+// rolling part of the relative angular velocity, omega_rel with its component along n removed
+// (twisting is not rolling):
 //
 //   k_r = k_rs k_n mu_r^2 R*^2        (k_rs: [contact] rolling_stiffness, LIGGGHTS
 //                                       rollingStiffness; k_n of the normal model)

@@ -6,7 +6,9 @@
 //   lever arms c_i = r_i - d/2, c_j = r_j - d/2 (centre to contact point),
 //   contact-point relative velocity v = v_i - v_j - (c_i w_i + c_j w_j) x n,
 //   force on i F = F_n n + F_t, on j -F, torque on i -c_i n x F_t + M_r, on j -c_j n x F_t - M_r
-//   (F_n, F_t, M_r: the contact law, kernels/contact/contact_models.h).
+//   (F_n, F_t, M_r: the contact law, kernels/contact/contact_models.h), as LIGGGHTS-PUBLIC 3.8
+//   (pair_gran_base.h compute_force, the contact when rsq < (r_i + r_j)^2; surface_model_default.h
+//   surfacesIntersect, the lever arms and the relative velocity).
 // The owner's share goes straight into its force/torque; the partner's share is written at the
 // slot's place in the reverse list (near slots) or at its contact (far slots that claimed one,
 // kernels/neighbor/neighbor_list.h) and summed per particle in kernels/loops/force_assembly.h; a
