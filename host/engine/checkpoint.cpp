@@ -49,6 +49,34 @@ void upload_state_arrays(const CheckpointData& data, const std::string& path, De
   });
 }
 
+// The contact conventions of a case as a checkpoint stores them ([contact] history_update and
+// history_reset, as integers).
+std::vector<int64_t> contact_conventions(const SimulationConfig& c) {
+  return {static_cast<int64_t>(c.history_update), static_cast<int64_t>(c.history_reset)};
+}
+
+// A run resumed under other contact conventions would change its physics at the resume step:
+// refused, naming the keys and the values that resume it.
+void expect_same_conventions(const CheckpointData& data, const std::string& path,
+                             const SimulationConfig& c) {
+  const bool recorded = data.blobs.count("contact.conventions") > 0;
+  const std::vector<int64_t> saved = saved_contact_conventions(data, path);
+  const std::vector<int64_t> here = contact_conventions(c);
+  auto name = [](const char* const* names, int64_t k, int64_t n) {
+    return k >= 0 && k < n ? std::string("\"") + names[k] + "\"" : std::to_string(k);
+  };
+  const char* keys[] = {"contact.history_update", "contact.history_reset"};
+  const char* const* names[] = {kHistoryUpdateNames, kHistoryResetNames};
+  for (int k = 0; k < 2; ++k) {
+    if (saved[k] == here[k]) continue;
+    throw InputError("checkpoint " + path + " was written with " + keys[k] + " = " +
+                     name(names[k], saved[k], 2) +
+                     (recorded ? "" : " (odem before it followed LIGGGHTS' conventions)") +
+                     ", the case has " + name(names[k], here[k], 2) + ": resume it with --set '" +
+                     keys[k] + "=" + name(names[k], saved[k], 2) + "'");
+  }
+}
+
 }  // namespace
 
 void save_checkpoint(const std::string& path, StepPhases& run, const RunHistory* history) {
@@ -69,6 +97,7 @@ void save_checkpoint(const std::string& path, StepPhases& run, const RunHistory*
   data.blobs["guards.energy"] = blob_of(std::vector<double>{g.energy_reference, g.energy_at_start});
   data.blobs["guards.removed"] = blob_of(g.removed);
   data.blobs["counters.pool_growths"] = blob_of(std::vector<int64_t>{run.counters.pool_growths});
+  data.blobs["contact.conventions"] = blob_of(contact_conventions(run.cfg));
   if (history) data.blobs["run.history"] = blob_of(std::vector<RunHistory>{*history});
   write_checkpoint_file(path, data);
 }
@@ -80,6 +109,7 @@ std::optional<RunHistory> load_checkpoint(const std::string& path, StepPhases& r
   });
   const CheckpointData data = read_checkpoint_file(path, kIntegers, names, optional);
   expect_same_case(data, path, run);
+  expect_same_conventions(data, path, run.cfg);
   upload_state_arrays(data, path, run);
   run.particles.adopt_sizes();
   if (has_dense_wall_history(data)) adopt_dense_wall_history(data, path, run);

@@ -41,9 +41,16 @@ bool added_later(const std::string& name) {
 
 std::vector<std::string> optional_blob_names() {
   std::vector<std::string> names = {"guards.energy", "guards.removed", "walls.touching",
-                                    "counters.pool_growths", "run.history"};
+                                    "counters.pool_growths", "run.history", "contact.conventions"};
   for (int k = 0; k < 6; ++k) names.push_back(kDenseWallHistory + std::to_string(k));
   return names;
+}
+
+std::vector<int64_t> saved_contact_conventions(const CheckpointData& data, const std::string& path) {
+  if (data.blobs.count("contact.conventions"))
+    return values_of<int64_t>(data, "contact.conventions", path, 2);
+  return {static_cast<int64_t>(HistoryUpdate::objective),
+          static_cast<int64_t>(HistoryReset::at_separation)};
 }
 
 std::optional<RunHistory> restore_later_blobs(const CheckpointData& data, const std::string& path,

@@ -29,6 +29,11 @@ std::vector<std::string> optional_blob_names();
 
 // The later blobs' values, where present; without them the defaults: no removed particles and
 // the energy reference taken at the next check, no pool growths, no run history (nullopt).
+// The contact conventions a checkpoint was written with ([contact] history_update, history_reset
+// as integers, blob "contact.conventions"); one written before it existed (before odem followed
+// LIGGGHTS' conventions, issue 29) had the objective update and the reset at separation.
+std::vector<int64_t> saved_contact_conventions(const CheckpointData& data, const std::string& path);
+
 std::optional<RunHistory> restore_later_blobs(const CheckpointData& data, const std::string& path,
                                               GuardState& guards, RunCounters& counters);
 

@@ -17,6 +17,7 @@
 #include "host/engine/particle_state.h"
 #include "host/io/snapshot.h"
 #include "physics_helpers.h"
+#include "tests/odem_process.h"
 
 namespace {
 
@@ -175,6 +176,43 @@ TEST_F(Resume, CheckpointWithAHistoryPerSlotResumes) {
   EXPECT_LT(max_difference(a.angular_velocity, b.angular_velocity,
                            max_magnitude(b.angular_velocity)), 1e-10);
   fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+// A checkpoint carries the contact conventions it was written with ([contact] history_update,
+// history_reset); a resume under others would change the physics at the resume step, so it is
+// refused (exit code 2) with the key and the value that resume it: an earlier odem's checkpoint
+// (before issue 29: the objective update) under the default, and this odem's under another reset.
+TEST(ResumeConventions, UnderOtherContactConventionsIsRefused) {
+  const std::string dir = temp_dir("conventions");
+  fs::create_directories(dir);
+  fs::copy_file(kCheckpoints + "agreement_step2000_0b1d893.h5", dir + "/checkpoint.h5");
+  const std::string log = dir + "/log.txt";
+  const std::vector<std::string> resume = {"run", kCase, "--out", dir, "--resume", "--quiet",
+                                           "--set", "simulation.steps=2100"};
+  odem::test::OdemResult r = odem::test::run_odem(resume, log);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("was written with contact.history_update = \"objective\" (odem before "
+                          "it followed LIGGGHTS' conventions), the case has \"liggghts\""),
+            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--set 'contact.history_update=\"objective\"'"), std::string::npos);
+
+  const std::string fresh = temp_dir("conventions_fresh");
+  ASSERT_EQ(run_odem({"--out", fresh, "--set", "simulation.steps=200", "--set",
+                      "output.checkpoint_every=5e-5"}), 0);
+  ASSERT_TRUE(fs::exists(fresh + "/checkpoint.h5"));
+  r = odem::test::run_odem({"run", kCase, "--out", fresh, "--resume", "--quiet", "--set",
+                            "simulation.steps=300", "--set",
+                            "contact.history_reset=\"at_rebuild\""}, log);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("was written with contact.history_reset = \"at_separation\", the case "
+                          "has \"at_rebuild\""), std::string::npos) << r.output;
+  EXPECT_EQ(run_odem({"--out", fresh, "--resume", "--set", "simulation.steps=300"}), 0);
+  fs::remove_all(dir);
+  fs::remove_all(fresh);
 }
 
 }  // namespace
