@@ -6,6 +6,8 @@
 // Exit codes: 0 ok, 1 internal error, 2 bad input, 3 a run guard stopped the run, 4 output failed,
 // 5 an offload build found no device (--device host or ODEM_DEVICE=host runs on the CPU on purpose),
 // 130 interrupted (SIGINT/SIGTERM; a checkpoint was written, continue with --resume).
+// Where OMP_WAIT_POLICY is unset, odem sets it to passive and runs itself again first
+// (host/common/wait_policy.h); OMP_WAIT_POLICY=active keeps the threads spinning.
 
 #include <cstdio>
 #include <cstring>
@@ -16,6 +18,7 @@
 #include "host/scene/case_file.h"
 #include "host/engine/device_info.h"
 #include "host/common/errors.h"
+#include "host/common/wait_policy.h"
 #include "host/run/bed_preparation.h"
 #include "host/run/run_driver.h"
 
@@ -87,6 +90,7 @@ int analyse_command(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  odem::choose_passive_waiting(argv);  // may run odem again with OMP_WAIT_POLICY=passive
   try {
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
       std::fputs(kUsage, argc < 2 ? stderr : stdout);

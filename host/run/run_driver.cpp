@@ -19,6 +19,7 @@
 #include "host/analysis/crater_analysis.h"
 #include "host/engine/device_info.h"
 #include "host/common/errors.h"
+#include "host/common/wait_policy.h"
 #include "host/io/run_output.h"
 #include "host/engine/simulation.h"
 #include "host/engine/timestep_check.h"
@@ -289,6 +290,7 @@ std::string build_info() {
   s << "compiler: gcc " << __GNUC__ << "." << __GNUC_MINOR__ << "\n";
 #endif
   s << "OpenMP: " << _OPENMP << ", host threads: " << omp_get_max_threads() << "\n";
+  s << wait_policy_line();
   s << offload_report();
   return s.str();
 }
@@ -522,6 +524,7 @@ nlohmann::json run_summary(const Simulation& sim, const SimulationConfig& config
   nlohmann::json bytes_by_part = nlohmann::json::object();
   for (const auto& [part, bytes] : sim.device_bytes_by_part()) bytes_by_part[part] = bytes / n;
   const ExecutionPlace place = execution_place();
+  const WaitPolicy wait = openmp_wait_policy();
   nlohmann::json summary = {
       {"case", config.case_name},
       {"case_file", config.case_file},
@@ -530,6 +533,7 @@ nlohmann::json run_summary(const Simulation& sim, const SimulationConfig& config
       {"device", describe(place)},
       {"execution", execution_json(place)},
       {"threads", omp_get_max_threads()},
+      {"openmp_wait_policy", {{"policy", wait.policy}, {"source", wait.source}}},
       {"steps", sim.step()},
       {"dt", config.dt},
       {"simulated_time", sim.time()},
