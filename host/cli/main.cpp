@@ -75,6 +75,7 @@ int run_command(int argc, char** argv) {
   odem::RunOptions options;
   options.quiet = a.flags.count("--quiet") > 0;
   options.resume = a.flags.count("--resume") > 0;
+  for (int k = 0; k < argc; ++k) options.command_line += (k ? " " : "") + std::string(argv[k]);
   odem::run_case(config, options);
   return 0;
 }

@@ -117,6 +117,7 @@ struct OutputSpec {
   std::vector<int64_t> track;   // global ids written to timeseries.csv
   long track_every = 100;       // steps
   double progress_every = 1.0;  // s of wall time between progress lines on a TTY
+  double log_every = 60.0;      // s of wall time between lines in log.txt (and a non-TTY stderr)
   double checkpoint_every = 0.0;  // s of simulated time between checkpoints; 0 = only on a signal
   // s of wall-clock time between checkpoints, so that a hard kill (kill -9, the OOM killer, a
   // batch time limit) loses at most this much work; 0 = off.

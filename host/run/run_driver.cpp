@@ -21,6 +21,7 @@
 #include "host/common/errors.h"
 #include "host/common/wait_policy.h"
 #include "host/io/run_output.h"
+#include "host/run/run_log.h"
 #include "host/engine/simulation.h"
 #include "host/engine/timestep_check.h"
 
@@ -45,34 +46,6 @@ long period_in_steps(double period, double dt) {
   if (steps >= 9e18) return std::numeric_limits<long>::max();  // never, within any run
   return std::max(1L, std::lround(steps));
 }
-
-class ProgressLine {
- public:
-  ProgressLine(bool enabled, double every_seconds, long first_step, long total_steps,
-               std::size_t particles)
-      : enabled_(enabled && isatty(STDERR_FILENO)), every_(every_seconds), first_(first_step),
-        total_(total_steps), particles_(particles), start_(omp_get_wtime()), last_(start_) {}
-  void update(long step, double time) {
-    if (!enabled_) return;
-    const double now = omp_get_wtime();
-    if (now - last_ < every_ && step < total_) return;
-    last_ = now;
-    const double elapsed = now - start_;
-    const long made = step - first_;  // by this process (a resumed run started at first_)
-    const double rate = elapsed > 0 ? made * static_cast<double>(particles_) / elapsed : 0.0;
-    const double eta = made > 0 ? elapsed * (total_ - step) / made : 0.0;
-    std::fprintf(stderr, "\rstep %ld/%ld  t = %.4e s  %.3e particle-steps/s  ETA %.0f s   ",
-                 step, total_, time, rate, eta);
-    if (step >= total_) std::fprintf(stderr, "\n");
-  }
-
- private:
-  bool enabled_;
-  double every_;
-  long first_, total_;
-  std::size_t particles_;
-  double start_, last_;
-};
 
 nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
@@ -348,6 +321,21 @@ RunStart start_or_resume(Simulation& sim, const SimulationConfig& config,
   return start;
 }
 
+// log.txt's header: the command, odem and its build, the device, the case, where it starts.
+std::string log_header(const SimulationConfig& config, const RunOptions& options,
+                       const RunStart& start, long step) {
+  const std::time_t now = std::time(nullptr);
+  char when[64];
+  std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S %Z", std::localtime(&now));
+  std::ostringstream s;
+  s << "=== " << when << (start.resuming ? ": resumed at step " + std::to_string(step) : "")
+    << "\ncommand: " << (options.command_line.empty() ? "odem run" : options.command_line)
+    << "\n" << build_info() << "case: "
+    << config.case_file << " (" << config.particles.size() << " particles, "
+    << config.total_steps() << " steps of " << config.dt << " s)\n";
+  return s.str();
+}
+
 // The stepping loop with its outputs: timeseries rows every track_every steps, snapshots and
 // checkpoints by simulated time, checkpoints by wall-clock time, the early stop at rest, and
 // a clean stop (checkpoint, Interrupted) on SIGINT / SIGTERM.
@@ -364,9 +352,10 @@ class SteppingLoop {
         checkpoint_wall_(config.output.checkpoint_wall_interval),
         snapshots_(snapshot_series(dir_, start, config.dt)),
         series_(dir_, start.resume_step), bonds_total_(static_cast<double>(sim.bond_count())),
-        progress_(!options.quiet, config.output.progress_every, sim.step(), total_,
-                  config.particles.size()),
+        log_(dir_, options.quiet, config.output.progress_every, config.output.log_every,
+             sim.step(), total_, config.particles.size()),
         clock_(sim) {
+    log_.header(log_header(config, options, start, sim.step()));
     if (!config.output.track.empty())
       timeseries_ = std::make_unique<TimeseriesWriter>(dir_, start.resume_step);
     if (!start.resuming) {
@@ -382,7 +371,9 @@ class SteppingLoop {
     while (sim_.step() < total_) {
       advance_chunk();
       write_events(sim_.step());
-      progress_.update(sim_.step(), sim_.time());
+      if (log_.due(sim_.step()))
+        log_.progress({sim_.step(), sim_.time(), sim_.kinetic_energy().total_kinetic(),
+                       sim_.contact_count(), sim_.counters().broken_bonds});
       if (sim_.step() % track_period_ == 0 && at_rest()) break;
       stop_if_signalled();
       checkpoint_if_due();
@@ -397,6 +388,7 @@ class SteppingLoop {
   double bonds_total() const { return bonds_total_; }
   std::size_t snapshot_count() const { return snapshots_.snapshots().size(); }
   const SegmentClock& clock() const { return clock_; }
+  RunLog& log() { return log_; }
 
  private:
   // The snapshots in `dir`, with those of an interrupted run when resuming.
@@ -491,7 +483,7 @@ class SteppingLoop {
   SeriesWriter series_;
   std::unique_ptr<TimeseriesWriter> timeseries_;
   const double bonds_total_;
-  ProgressLine progress_;
+  RunLog log_;
   SegmentClock clock_;
   double last_checkpoint_ = omp_get_wtime();
   bool warned_removal_ = !sim_.removed().empty();  // a resumed run warned before
@@ -583,16 +575,24 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   Simulation sim(config);
   const RunStart start = start_or_resume(sim, config, options, setup_start);
   SteppingLoop loop(sim, config, options, start, signals);
-  const std::string final_snapshot = loop.run();
+  std::string final_snapshot;
+  try {
+    final_snapshot = loop.run();
+  } catch (const std::exception& e) {  // a guard, a signal, an output error: said in log.txt too
+    loop.log().header("odem: stopped at step " + std::to_string(sim.step()) + ": " + e.what() + "\n");
+    throw;
+  }
 
   const std::string& dir = config.output.dir;
   nlohmann::json summary = run_summary(sim, config, start, loop);
   finish_outputs(config, start.before, dir + "/" + final_snapshot, summary, options.quiet);
-  if (!options.quiet)
-    std::fprintf(stderr, "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s\n",
-                 sim.step() - loop.clock().first_step(), config.particles.size(),
-                 loop.clock().wall_seconds(), summary["particle_steps_per_second"].get<double>(),
-                 dir.c_str());
+  char done[512];
+  std::snprintf(done, sizeof done,
+                "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s",
+                sim.step() - loop.clock().first_step(), config.particles.size(),
+                loop.clock().wall_seconds(), summary["particle_steps_per_second"].get<double>(),
+                dir.c_str());
+  loop.log().line(done);
   return {dir + "/" + final_snapshot, summary};
 }
 

@@ -10,8 +10,9 @@
 namespace odem {
 
 struct RunOptions {
-  bool quiet = false;   // no progress line, no warnings on stderr
+  bool quiet = false;   // no progress line, no warnings on stderr (log.txt is written still)
   bool resume = false;  // continue from <output dir>/checkpoint.h5 if it is there
+  std::string command_line;  // as typed, for log.txt
 };
 
 // SIGINT / SIGTERM: the run finishes its step, writes a checkpoint and stops (exit code 130).

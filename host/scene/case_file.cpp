@@ -294,8 +294,8 @@ void check_pairs_present(const Table& root, const SimulationConfig& config) {
 void read_output(const Table& root, const fs::path& base_dir, SimulationConfig& config) {
   const auto out = root.optional_table(
       "output",
-      {"dir", "snapshot_every", "track", "track_every", "progress_every", "checkpoint_every",
-       "checkpoint_wall_interval"});
+      {"dir", "snapshot_every", "track", "track_every", "progress_every", "log_every",
+       "checkpoint_every", "checkpoint_wall_interval"});
   OutputSpec& o = config.output;
   if (!out) {
     o.dir = resolve_path(base_dir, o.dir);
@@ -307,6 +307,7 @@ void read_output(const Table& root, const fs::path& base_dir, SimulationConfig& 
   o.snapshot_every = out->number_or("snapshot_every", o.snapshot_every, kNonNegative);
   if (const auto every = out->find("track_every")) o.track_every = every->integer(1);
   o.progress_every = out->number_or("progress_every", o.progress_every, kPositive);
+  o.log_every = out->number_or("log_every", o.log_every, kPositive);
   o.checkpoint_every = out->number_or("checkpoint_every", o.checkpoint_every, kNonNegative);
   o.checkpoint_wall_interval =
       out->number_or("checkpoint_wall_interval", o.checkpoint_wall_interval, kNonNegative);

@@ -119,9 +119,11 @@ TEST(KillDuringWrite, OutputsStayCompleteAndResumeMatchesAnUninterruptedRun) {
     if (fs::exists(dir)) {
       for (const auto& e : fs::directory_iterator(dir)) {
         const std::string name = e.path().filename().string();
+        // log.txt is a log, written line by line: a killed run's ends where it was killed.
         const bool known = name == "series.csv" || name == "timeseries.csv" ||
                            name == "snapshots.xdmf" || name == "checkpoint.h5" ||
-                           name == "summary.json" || name.rfind("snapshot_", 0) == 0;
+                           name == "summary.json" || name.rfind("snapshot_", 0) == 0 ||
+                           name == "log.txt";
         EXPECT_TRUE(known || is_temporary(name)) << "unexpected file " << name;
         temporaries += is_temporary(name);
       }
