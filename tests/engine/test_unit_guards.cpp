@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -393,6 +394,12 @@ TEST(FailureReport, RunCaseWritesTheFailureStateBesideTheLastGoodCheckpoint) {
   const nlohmann::json f = read_json(c.output.dir + "/failure.json");
   EXPECT_EQ(f.at("guard"), "energy_growth");
   EXPECT_EQ(f.at("step"), step);
+  {  // log.txt says why the run stopped (host/run/run_log.h)
+    std::ifstream in(c.output.dir + "/log.txt");
+    const std::string log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(log.find("odem: stopped at step " + std::to_string(step) + ": "), std::string::npos)
+        << log;
+  }
   EXPECT_GT(f.at("value").get<double>(), f.at("limit").get<double>());
   EXPECT_NE(f.at("message").get<std::string>().find("max_energy_growth"), std::string::npos);
   ASSERT_EQ(f.at("particles").size(), 1u);
