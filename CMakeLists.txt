@@ -29,6 +29,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)   # the command line (host/cli/main.cpp)
 
 # The CPU and emulated-device builds keep IEEE evaluation order (no FMA contraction), so their
 # results agree to round-off (tests/compare_builds.sh); the GPU build may contract.
@@ -176,7 +177,7 @@ target_sources(odem_core INTERFACE
   $<TARGET_OBJECTS:odem_scene> $<TARGET_OBJECTS:odem_analysis> $<TARGET_OBJECTS:odem_run>)
 
 add_executable(odem host/cli/main.cpp)
-target_link_libraries(odem PRIVATE odem_core)
+target_link_libraries(odem PRIVATE odem_core CLI11::CLI11)
 
 # Tests and benchmarks call kernels and the engine directly: device code, with the source folder
 # for their data.

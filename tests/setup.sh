@@ -6,7 +6,7 @@ packages=(
   clang-16 libomp-16-dev clang-tools-16          # host-device and nvptx offload builds
   libclang-rt-16-dev                             # clang-16's sanitizer and libFuzzer runtimes (fuzz preset)
   gcc-12-offload-nvptx                           # the GCC nvptx build (nvptx-gcc preset)
-  libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev nlohmann-json3-dev
+  libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-matplotlib python3-numpy  # figures; use /usr/bin/python3
 )

@@ -1,63 +1,57 @@
-// The odem command line:
+// The odem command line (CLI11; `odem --help`, `odem run --help`, `odem analyse --help`):
 //   odem run CASE.toml [--out DIR] [--set key.path=value]... [--strict] [--device host|N] [--quiet]
 //            [--resume]
 //   odem analyse CASE.toml [--out DIR] [--set key.path=value]... [--quiet]
 //   odem info
-// Exit codes: 0 ok, 1 internal error, 2 bad input, 3 a run guard stopped the run, 4 output failed,
-// 5 an offload build found no device (--device host or ODEM_DEVICE=host runs on the CPU on purpose),
-// 130 interrupted (SIGINT/SIGTERM; a checkpoint was written, continue with --resume).
+//   odem --version
+// Options take their value as the next word or after '=' (--out DIR, --out=DIR).
+// Exit codes: 0 ok, 1 internal error, 2 bad input (a bad command line too), 3 a run guard stopped
+// the run, 4 output failed, 5 an offload build found no device (--device host or ODEM_DEVICE=host
+// runs on the CPU on purpose), 130 interrupted (SIGINT/SIGTERM; a checkpoint was written, continue
+// with --resume).
 // Where OMP_WAIT_POLICY is unset, odem sets it to passive and runs itself again first
 // (host/common/wait_policy.h); OMP_WAIT_POLICY=active keeps the threads spinning.
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
-#include <cstring>
-#include <set>
 #include <string>
 #include <vector>
 
-#include "host/scene/case_file.h"
-#include "host/engine/device_info.h"
 #include "host/common/errors.h"
 #include "host/common/wait_policy.h"
+#include "host/engine/device_info.h"
 #include "host/run/bed_preparation.h"
 #include "host/run/run_driver.h"
+#include "host/scene/case_file.h"
 
 namespace {
 
-const char* kUsage =
-    "usage: odem run CASE.toml [--out DIR] [--set key.path=value]... [--strict]\n"
-    "                          [--device host|N] [--quiet] [--resume]\n"
-    "       odem analyse CASE.toml [--out DIR] [--set key.path=value]... [--quiet]\n"
-    "       odem info\n"
-    "       odem --help | --version\n";
+const char* kExitCodes =
+    "Exit codes: 0 done, 1 internal error, 2 bad input, 3 a run guard stopped the run, 4 output\n"
+    "failed, 5 an offload build found no device, 130 interrupted (a checkpoint was written;\n"
+    "continue with --resume). Case keys: cases/README.md.";
 
-// The words after `odem <command> CASE.toml`: --out DIR, --set key=value (repeatable), --device X
-// where `device` is allowed, and the flags listed; anything else is an error naming it.
+// What `odem run` and `odem analyse` share: the case, --out and --set.
 struct CaseArguments {
   std::string case_path, out_dir, device;
   std::vector<std::string> overrides;
-  std::set<std::string> flags;
+  bool strict = false, quiet = false, resume = false;
 };
 
-CaseArguments parse_case_arguments(int argc, char** argv, const std::set<std::string>& flags,
-                                   bool device) {
-  const std::string command = argv[1];
-  if (argc < 3) throw odem::InputError("'odem " + command + "' needs a case file\n" + kUsage);
-  CaseArguments a;
-  a.case_path = argv[2];
-  for (int k = 3; k < argc; ++k) {
-    const std::string w = argv[k];
-    auto value = [&]() {
-      if (k + 1 >= argc) throw odem::InputError(w + " needs a value");
-      return std::string(argv[++k]);
-    };
-    if (w == "--out") a.out_dir = value();
-    else if (w == "--set") a.overrides.push_back(value());
-    else if (w == "--device" && device) a.device = value();
-    else if (flags.count(w)) a.flags.insert(w);
-    else throw odem::InputError("unknown option '" + w + "' for odem " + command + "\n" + kUsage);
-  }
-  return a;
+void add_case_options(CLI::App& app, CaseArguments& a) {
+  app.add_option("case", a.case_path, "the case file (TOML, cases/README.md)")
+      ->required()
+      ->option_text("CASE.toml");
+  app.add_option("--out", a.out_dir,
+                 "output folder (replaces output.dir; relative to the current folder)")
+      ->option_text("DIR");
+  app.add_option("--set", a.overrides,
+                 "override a case key, e.g. --set simulation.steps=1000 or --set "
+                 "'output.dir=\"runs/a\"' (the value is TOML; repeatable)")
+      ->option_text("KEY=VALUE")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->expected(1);
+  app.add_flag("--quiet", a.quiet, "nothing on stderr but errors (log.txt is written still)");
 }
 
 odem::SimulationConfig load_case(const CaseArguments& a) {
@@ -66,26 +60,73 @@ odem::SimulationConfig load_case(const CaseArguments& a) {
   return config;
 }
 
-int run_command(int argc, char** argv) {
-  const CaseArguments a = parse_case_arguments(argc, argv, {"--strict", "--quiet", "--resume"}, true);
+int run_command(const CaseArguments& a, const std::string& command_line) {
   if (!a.device.empty()) odem::choose_execution_device(a.device, "--device");
-  odem::verify_execution_device(a.flags.count("--quiet") > 0);
+  odem::verify_execution_device(a.quiet);
   odem::SimulationConfig config = load_case(a);
-  if (a.flags.count("--strict")) config.strict = true;
+  if (a.strict) config.strict = true;
   odem::RunOptions options;
-  options.quiet = a.flags.count("--quiet") > 0;
-  options.resume = a.flags.count("--resume") > 0;
-  for (int k = 0; k < argc; ++k) options.command_line += (k ? " " : "") + std::string(argv[k]);
+  options.quiet = a.quiet;
+  options.resume = a.resume;
+  options.command_line = command_line;
   odem::run_case(config, options);
   return 0;
 }
 
 // `odem analyse`: the crater analysis (and figures) of a finished run folder again, with the
 // case's [analysis] as it is now (e.g. after changing analysis.bottom_height).
-int analyse_command(int argc, char** argv) {
-  const CaseArguments a = parse_case_arguments(argc, argv, {"--quiet"}, false);
-  odem::analyse_run(load_case(a), a.flags.count("--quiet") > 0);
+int analyse_command(const CaseArguments& a) {
+  odem::analyse_run(load_case(a), a.quiet);
   return 0;
+}
+
+// The command line as typed, for log.txt.
+std::string joined(int argc, char** argv) {
+  std::string s;
+  for (int k = 0; k < argc; ++k) s += (k ? " " : "") + std::string(argv[k]);
+  return s;
+}
+
+// Parses the command line and runs the command; CLI11's help and version end here with 0, its
+// parse errors with odem's exit code for bad input, 2.
+int dispatch(int argc, char** argv) {
+  CLI::App app{"odem: a discrete element method solver (OpenMP offload to GPUs, multicore CPU)",
+               "odem"};
+  app.footer(kExitCodes);
+  app.set_version_flag("--version", std::string("odem ") + ODEM_VERSION);
+  app.require_subcommand(1);
+  CaseArguments a;
+  CLI::App* run = app.add_subcommand("run", "run a case: snapshots, series, summary.json, log.txt");
+  add_case_options(*run, a);
+  run->add_flag("--strict", a.strict, "time-step warnings are errors (exit code 2)");
+  run->add_flag("--resume", a.resume,
+                "continue from DIR/checkpoint.h5 if it is there (else start from step 0)");
+  run->add_option("--device", a.device,
+                  "offload builds: 'host' runs the kernels on the CPU, N on device N "
+                  "(also ODEM_DEVICE)")
+      ->option_text("host|N");
+  CLI::App* analyse = app.add_subcommand(
+      "analyse", "the crater analysis (and figures) of a finished run folder again");
+  add_case_options(*analyse, a);
+  CLI::App* info = app.add_subcommand("info", "build options, offload target, devices seen");
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (!first.empty() && first[0] != '-' && first != "run" && first != "analyse" && first != "info")
+    throw odem::InputError(std::string("unknown command '") + argv[1] +
+                           "' (odem run, odem analyse, odem info; odem --help)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    const std::string where = run->parsed() ? "odem run" : analyse->parsed() ? "odem analyse" : "odem";
+    std::fprintf(stderr, "odem: error: %s (%s --help lists the options)\n", e.what(), where.c_str());
+    return 2;
+  }
+  if (info->parsed()) {
+    std::fputs(odem::build_info().c_str(), stdout);
+    return 0;
+  }
+  if (run->parsed()) return run_command(a, joined(argc, argv));
+  return analyse_command(a);
 }
 
 }  // namespace
@@ -93,22 +134,7 @@ int analyse_command(int argc, char** argv) {
 int main(int argc, char** argv) {
   odem::choose_passive_waiting(argv);  // may run odem again with OMP_WAIT_POLICY=passive
   try {
-    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
-      std::fputs(kUsage, argc < 2 ? stderr : stdout);
-      return argc < 2 ? 2 : 0;
-    }
-    const std::string cmd = argv[1];
-    if (cmd == "--version") {
-      std::printf("odem %s\n", ODEM_VERSION);
-      return 0;
-    }
-    if (cmd == "info") {
-      std::fputs(odem::build_info().c_str(), stdout);
-      return 0;
-    }
-    if (cmd == "run") return run_command(argc, argv);
-    if (cmd == "analyse") return analyse_command(argc, argv);
-    throw odem::InputError("unknown command '" + cmd + "'\n" + kUsage);
+    return dispatch(argc, argv);
   } catch (const odem::InputError& e) {
     std::fprintf(stderr, "odem: error: %s\n", e.what());
     return 2;

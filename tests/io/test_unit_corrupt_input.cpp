@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
@@ -180,24 +181,60 @@ TEST_F(CorruptInput, RandomBytesAsCaseFile) {
 }
 
 
-// Bad command lines: exit status 2 and a message naming what is wrong, for both commands.
+// Bad command lines (host/cli/main.cpp, CLI11): exit status 2 and a message naming what is wrong
+// and where the options are listed, for both commands.
 TEST(CommandLine, BadArgumentsAreExitStatus2WithAMessage) {
   const std::string log = (fs::temp_directory_path() / ("odem_cli_" + std::to_string(getpid()))).string();
   const std::string case_file = std::string(ODEM_SOURCE_DIR) + "/cases/examples/two_spheres.toml";
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
-      {{"run"}, "'odem run' needs a case file"},
-      {{"analyse"}, "'odem analyse' needs a case file"},
-      {{"run", case_file, "--bogus"}, "unknown option '--bogus' for odem run"},
-      {{"analyse", case_file, "--device", "0"}, "unknown option '--device' for odem analyse"},
-      {{"analyse", case_file, "--resume"}, "unknown option '--resume' for odem analyse"},
-      {{"run", case_file, "--out"}, "--out needs a value"},
+      {{}, "A subcommand is required (odem --help lists the options)"},
+      {{"run"}, "case is required (odem run --help lists the options)"},
+      {{"analyse"}, "case is required (odem analyse --help lists the options)"},
+      {{"run", case_file, "--bogus"}, "not expected: --bogus (odem run --help"},
+      {{"analyse", case_file, "--device", "0"}, "--device (odem analyse --help"},
+      {{"analyse", case_file, "--resume"}, "not expected: --resume (odem analyse --help"},
+      {{"run", case_file, "--out"}, "--out: 1 required TEXT missing"},
       {{"analyse", case_file, "--quiet"}, "odem analyse needs [analysis] crater = true"},
-      {{"frobnicate"}, "unknown command 'frobnicate'"},
+      {{"frobnicate"}, "unknown command 'frobnicate' (odem run, odem analyse, odem info"},
   };
   for (const auto& [args, expected] : cases) {
     const odem::test::OdemResult r = odem::test::run_odem(args, log);
-    EXPECT_EQ(r.code, 2) << args[0] << ": " << r.output;
+    EXPECT_EQ(r.code, 2) << expected << ": " << r.output;
     EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
   }
+}
+
+// Help for the tool and each command (exit 0, every option named), the version, and options
+// given as --opt=value as well as --opt value.
+TEST(CommandLine, HelpVersionAndEqualsSyntax) {
+  const std::string dir = (fs::temp_directory_path() / ("odem_cli_help_" + std::to_string(getpid()))).string();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string log = dir + "/log";
+  odem::test::OdemResult r = odem::test::run_odem({"--help"}, log);
+  EXPECT_EQ(r.code, 0);
+  for (const char* word : {"run", "analyse", "info", "--version", "Exit codes"})
+    EXPECT_NE(r.output.find(word), std::string::npos) << word << "\n" << r.output;
+  r = odem::test::run_odem({"run", "--help"}, log);
+  EXPECT_EQ(r.code, 0);
+  for (const char* word : {"CASE.toml", "--out DIR", "--set KEY=VALUE", "--quiet", "--strict",
+                           "--resume", "--device host|N"})
+    EXPECT_NE(r.output.find(word), std::string::npos) << word << "\n" << r.output;
+  r = odem::test::run_odem({"analyse", "--help"}, log);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.output.find("--out DIR"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("--strict"), std::string::npos) << "analyse has no --strict";
+  EXPECT_EQ(r.output.find("--device"), std::string::npos) << "analyse has no --device";
+  r = odem::test::run_odem({"--version"}, log);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.output, "odem " ODEM_VERSION "\n");
+  const std::string case_file = std::string(ODEM_SOURCE_DIR) + "/cases/examples/two_spheres.toml";
+  r = odem::test::run_odem({"run", case_file, "--out=" + dir + "/out", "--quiet",
+                            "--set=simulation.steps=10"}, log);
+  EXPECT_EQ(r.code, 0) << r.output;
+  std::ifstream summary(dir + "/out/summary.json");
+  EXPECT_NE(std::string(std::istreambuf_iterator<char>(summary), {}).find("\"steps\": 10"),
+            std::string::npos);
+  fs::remove_all(dir);
 }
 }  // namespace
