@@ -165,7 +165,6 @@ odem_module(io odem_engine nlohmann_json::nlohmann_json)
 odem_module(scene odem_io tomlplusplus::tomlplusplus)
 odem_module(analysis odem_engine nlohmann_json::nlohmann_json)
 odem_module(run odem_scene odem_analysis)
-target_compile_definitions(odem_run PRIVATE ODEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 if(NOT ODEM_OFFLOAD STREQUAL "none")
   set_source_files_properties(host/engine/offload_runtime.cpp PROPERTIES COMPILE_DEFINITIONS
     "ODEM_OFFLOAD_PLUGIN_PREFIX=\"${ODEM_OFFLOAD_PLUGIN_PREFIX}\";ODEM_OFFLOAD_RUNTIME_DIR=\"${ODEM_OFFLOAD_RUNTIME_DIR}\"")
@@ -178,6 +177,20 @@ target_sources(odem_core INTERFACE
 
 add_executable(odem host/cli/main.cpp)
 target_link_libraries(odem PRIVATE odem_core CLI11::CLI11)
+
+# The Python tools, found beside the binary (host/common/install_paths.h): copied into the build
+# folder as they are installed, <dir>/share/odem/python beside <dir>/odem; installed with
+# `cmake --install BUILD --prefix P` as P/bin/odem, P/share/odem/python, P/share/odem/cases.
+include(GNUInstallDirs)
+file(GLOB ODEM_PYTHON_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/python/*.py)
+foreach(tool IN LISTS ODEM_PYTHON_TOOLS)
+  get_filename_component(tool_name ${tool} NAME)
+  configure_file(${tool} ${CMAKE_CURRENT_BINARY_DIR}/share/odem/python/${tool_name} COPYONLY)
+endforeach()
+install(TARGETS odem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${ODEM_PYTHON_TOOLS} DESTINATION ${CMAKE_INSTALL_DATADIR}/odem/python)
+install(DIRECTORY cases/ DESTINATION ${CMAKE_INSTALL_DATADIR}/odem/cases
+        PATTERN "out" EXCLUDE PATTERN "cache" EXCLUDE PATTERN "runs" EXCLUDE)
 
 # Tests and benchmarks call kernels and the engine directly: device code, with the source folder
 # for their data.

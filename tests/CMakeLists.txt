@@ -40,7 +40,8 @@ foreach(src ${ODEM_TEST_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE odem_device_code GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE ODEM_BINARY="$<TARGET_FILE:odem>")
+  target_compile_definitions(${name} PRIVATE ODEM_BINARY="$<TARGET_FILE:odem>"
+                             ODEM_BUILD_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label}
                        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
   file(APPEND ${test_properties} "foreach(t IN LISTS ${name}_TESTS)\n"

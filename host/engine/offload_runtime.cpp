@@ -15,6 +15,8 @@
 #include <mutex>
 #include <sstream>
 
+#include "host/common/install_paths.h"
+
 namespace odem {
 
 namespace {
@@ -33,17 +35,6 @@ std::mutex& lookups_mutex() {
 std::vector<PluginLookup>& lookups() {
   static std::vector<PluginLookup> l;
   return l;
-}
-#endif
-
-#if defined(ODEM_OFFLOAD_DEVICE) && defined(__clang__)
-std::string executable_folder() {
-  char path[4096];
-  const ssize_t n = readlink("/proc/self/exe", path, sizeof path - 1);
-  if (n <= 0) return "";
-  path[n] = '\0';
-  const char* slash = std::strrchr(path, '/');
-  return slash ? std::string(path, static_cast<std::size_t>(slash - path)) : "";
 }
 #endif
 

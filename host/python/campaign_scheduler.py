@@ -21,9 +21,12 @@ def find_odem(given):
         if not (os.path.isfile(path) and os.access(path, os.X_OK)):
             raise CampaignError("--odem %s: not an executable file" % given)
         return os.path.abspath(path)
-    built = os.path.join(REPO, "build", "none", "odem")
-    if os.path.isfile(built) and os.access(built, os.X_OK):
-        return built
+    beside = (os.path.join(HERE, "..", "..", "..", "bin", "odem"),  # installed: <prefix>/share/odem/python
+              os.path.join(HERE, "..", "..", "..", "odem"),         # the build folder's copy
+              os.path.join(REPO, "build", "none", "odem"))          # the source tree
+    for built in beside:
+        if os.path.isfile(built) and os.access(built, os.X_OK):
+            return os.path.abspath(built)
     found = shutil.which("odem")
     if found:
         return found

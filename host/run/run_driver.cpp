@@ -19,6 +19,7 @@
 #include "host/analysis/crater_analysis.h"
 #include "host/engine/device_info.h"
 #include "host/common/errors.h"
+#include "host/common/install_paths.h"
 #include "host/common/wait_policy.h"
 #include "host/io/run_output.h"
 #include "host/run/run_log.h"
@@ -86,9 +87,9 @@ void analyse(const SimulationConfig& c, const ParticleState& before, const Parti
                  m.broken_bond_percent, static_cast<long long>(m.fragment_count));
 }
 
-// [analysis] figures: host/python/crater_figures.py through Debian's /usr/bin/python3.
+// [analysis] figures: crater_figures.py (found beside the binary) through /usr/bin/python3.
 void draw_figures(const std::string& dir, bool quiet) {
-  const std::string script = std::string(ODEM_SOURCE_DIR) + "/host/python/crater_figures.py";
+  const std::string script = python_tool("crater_figures.py");
   const std::string command = "/usr/bin/python3 '" + script + "' '" + dir + "' --out '" + dir +
                               "'" + (quiet ? " > /dev/null" : "");
   if (std::system(command.c_str()) != 0)
@@ -578,7 +579,7 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   std::string final_snapshot;
   try {
     final_snapshot = loop.run();
-  } catch (const std::exception& e) {  // a guard, a signal, an output error: said in log.txt too
+  } catch (const std::exception& e) {  // a guard, a signal, an output error: in log.txt too
     loop.log().header("odem: stopped at step " + std::to_string(sim.step()) + ": " + e.what() + "\n");
     throw;
   }

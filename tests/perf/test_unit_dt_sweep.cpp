@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <utility>
+#include "tests/shell_command.h"
 
 namespace {
 
@@ -21,16 +22,8 @@ namespace fs = std::filesystem;
 const std::string kPython = "/usr/bin/python3";
 const std::string kPerf = std::string(ODEM_SOURCE_DIR) + "/perf";
 
-// Runs `command` with stdout + stderr in `output`; returns its exit status.
 int run(const std::string& command, std::string& output) {
-  const fs::path log = fs::temp_directory_path() / ("odem_dt_sweep_test_" + std::to_string(getpid()));
-  const int status = std::system((command + " > '" + log.string() + "' 2>&1").c_str());
-  std::ifstream f(log);
-  std::stringstream s;
-  s << f.rdbuf();
-  output = s.str();
-  fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return odem::test::run_shell(command, output);
 }
 
 // fake_run(out, summary, series_rows): a finished run's directory as dt_sweep reads it (an empty

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "tests/odem_process.h"
+#include "tests/shell_command.h"
 
 namespace {
 
@@ -22,16 +23,8 @@ namespace fs = std::filesystem;
 const std::string kCompare =
     "/usr/bin/python3 " + std::string(ODEM_SOURCE_DIR) + "/perf/liggghts/compare.py";
 
-// Runs `command` with stdout + stderr in `output`; returns its exit status.
 int run(const std::string& command, std::string& output) {
-  const fs::path log = fs::temp_directory_path() / ("odem_liggghts_test_" + std::to_string(getpid()));
-  const int status = std::system((command + " > '" + log.string() + "' 2>&1").c_str());
-  std::ifstream f(log);
-  std::stringstream s;
-  s << f.rdbuf();
-  output = s.str();
-  fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return odem::test::run_shell(command, output);
 }
 
 std::string read(const fs::path& p) {

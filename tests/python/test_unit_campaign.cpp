@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/small_crater_case.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -24,66 +26,9 @@ namespace fs = std::filesystem;
 const std::string kPython = "/usr/bin/python3";
 const std::string kScript = std::string(ODEM_SOURCE_DIR) + "/host/python/crater_campaign.py";
 
-// 60 grains in a 5-mm cylinder and a 12-grain bonded projectile above them; the campaign sets the
-// projectile's velocity, spin and bond strengths. 5000 steps of 72 particles: well under a second.
-const char* kCase = R"(name = "campaign_test"
-[simulation]
-dt = 1e-6
-steps = 5000
-[domain]
-min = [-0.006, -0.006, -0.001]
-max = [0.006, 0.006, 0.03]
-[contact]
-rolling = "epsd2"
-[[material]]
-name = "sand"
-youngs_modulus = 1e8
-poisson_ratio = 0.3
-density = 2600
-[[pair]]
-materials = ["sand", "sand"]
-restitution = 0.6
-friction = 0.52
-rolling_friction = 0.3
-[[wall]]
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "sand"
-[[wall]]
-type = "cylinder"
-center = [0.0, 0.0]
-radius = 0.005
-material = "sand"
-[[random_grains]]
-material = "sand"
-count = 60
-diameter_mean = 1.0e-3
-region = "cylinder"
-center = [0.0, 0.0]
-radius = 0.005
-z_min = 0.0
-z_max = 0.003
-[[agglomerate]]
-material = "sand"
-grains = 12
-grain_radius = 0.4e-3
-diameter = 0.0028
-center = [0.0, 0.0, 0.0045]
-velocity = [0.0, 0.0, -1.0]
-[bond]
-youngs_modulus = 1e8
-poisson_ratio = 0.3
-radius_ratio = 0.5
-damping = 0.5
-tensile_strength = 1e6
-shear_strength = 1e6
-[output]
-track_every = 100
-[analysis]
-crater = true
-container_radius = 0.005
-)";
+// The small bonded impact of tests/small_crater_case.h; the campaign sets the projectile's
+// velocity, spin and bond strengths.
+const char* const kCase = odem::test::small_crater_case();
 
 // Checkpoints at steps 2000 and 4000 of 5000.
 const char* kCampaign = R"(case = "impact.toml"
