@@ -2,7 +2,7 @@
 // sleeps when OMP_WAIT_POLICY is unset; beside another process the spinning thread takes the core
 // its partner needs, and a 2-thread run of the 50k bed ran 2.2-2.9x slower than with passive
 // waiting (perf/RESULTS.md, "Threads beside a competing process"), while passive waiting costs
-// nothing measurable on an idle machine. The runtime reads the variable when the program loads,
+// 2 % on an idle machine. The runtime reads the variable when the program loads,
 // so odem sets it and runs itself again, once, where the user has not chosen.
 #pragma once
 #include <string>
