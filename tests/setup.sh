@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-matplotlib python3-numpy  # figures; use /usr/bin/python3
+  paraview python3-paraview xvfb xauth libgl1-mesa-dri  # the ParaView test (pvbatch under xvfb-run)
 )
 missing=()
 for p in "${packages[@]}"; do
