@@ -20,6 +20,7 @@ void write_checkpoint_file(const std::string& path, const CheckpointData& data) 
   hdf5::FileImageWriter out(path, bytes, "checkpoint");
   out.string_attribute("format", kCheckpointFormat);
   out.attribute<int32_t>("version", kVersion);
+  out.string_attribute("odem_version", ODEM_VERSION);  // the odem that wrote it
   for (const auto& [name, value] : data.integers) out.attribute<int64_t>(name.c_str(), value);
   out.begin_group("state");
   for (const auto& [name, blob] : data.blobs) out.column(name.c_str(), blob);

@@ -38,6 +38,7 @@ std::string snapshot_image(const std::string& path, const ParticleState& state, 
   FileImageWriter out(path, state.size() * bytes_per_particle + (64 << 10), "snapshot");
   out.string_attribute("format", kFormat);
   out.attribute<int32_t>("version", kVersion);
+  out.string_attribute("odem_version", ODEM_VERSION);  // the odem that wrote it
   out.attribute<double>("time", time);
   out.attribute<int64_t>("step", step);
   out.begin_group("particles");

@@ -16,7 +16,9 @@
 #include <vector>
 
 #include "host/common/atomic_file.h"
+#include "host/common/checkpoint_file.h"
 #include "host/common/errors.h"
+#include "host/common/hdf5_file.h"
 #include "host/io/run_output.h"
 #include "host/io/snapshot.h"
 
@@ -155,6 +157,18 @@ TEST_F(OutputTest, SnapshotRoundTripIsBitwiseExact) {
   EXPECT_EQ(time, 0.1 + 0.2);
   EXPECT_EQ(step, 123456789012L);
   EXPECT_TRUE(leftover_temporaries().empty());
+}
+
+// Snapshots and checkpoints name the odem that wrote them (attribute odem_version).
+TEST_F(OutputTest, SnapshotAndCheckpointNameTheOdemVersion) {
+  write_snapshot(path("s.h5"), awkward_state(3), 0.0, 0);
+  CheckpointData data;
+  data.integers["step"] = 1;
+  write_checkpoint_file(path("c.h5"), data);
+  for (const char* file : {"s.h5", "c.h5"}) {
+    hdf5::FileReader in(path(file), "test");
+    EXPECT_EQ(in.string_attribute("odem_version"), ODEM_VERSION) << file;
+  }
 }
 
 TEST_F(OutputTest, SnapshotOfNoParticlesRoundTrips) {
