@@ -187,6 +187,9 @@ foreach(tool IN LISTS ODEM_PYTHON_TOOLS)
   get_filename_component(tool_name ${tool} NAME)
   configure_file(${tool} ${CMAKE_CURRENT_BINARY_DIR}/share/odem/python/${tool_name} COPYONLY)
 endforeach()
+# The installed binary keeps the run path to the libraries it links outside the build tree (the
+# offload builds' libomptarget in the compiler's runtime folder).
+set_target_properties(odem PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
 install(TARGETS odem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${ODEM_PYTHON_TOOLS} DESTINATION ${CMAKE_INSTALL_DATADIR}/odem/python)
 install(DIRECTORY cases/ DESTINATION ${CMAKE_INSTALL_DATADIR}/odem/cases
