@@ -32,9 +32,17 @@ TEST(ParaView, OpensTheSnapshotsAndRendersTheBed) {
        "output.snapshot_every=0.001"}, (dir / "log").string());
   ASSERT_EQ(r.code, 0) << r.output;
   const std::string script = std::string(ODEM_SOURCE_DIR) + "/tests/paraview/open_snapshots.py";
-  ASSERT_EQ(odem::test::run_shell("timeout 300 xvfb-run -a -s '-screen 0 1024x768x24' pvbatch '" +
-                                      script + "' '" + (dir / "run").string() + "' '" +
-                                      (dir / "bed.png").string() + "'", out), 0) << out;
+  const std::string render = "timeout 300 xvfb-run -a -s '-screen 0 1024x768x24' pvbatch '" +
+                             script + "' '" + (dir / "run").string() + "' '" +
+                             (dir / "bed.png").string() + "'";
+  // An X server that xvfb-run started but pvbatch could not reach (seen once on a loaded CI
+  // machine: "bad X server connection") is the environment's, not the output's: tried 3 times.
+  int code = 0;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    code = odem::test::run_shell(render, out);
+    if (code == 0 || out.find("bad X server connection") == std::string::npos) break;
+  }
+  ASSERT_EQ(code, 0) << out;
   EXPECT_NE(out.find("points 72\n"), std::string::npos) << out;  // 60 grains + 12 in the projectile
   EXPECT_NE(out.find("arrays angular_velocity,flags,force,id,material,radius,torque,velocity\n"),
             std::string::npos) << out;
