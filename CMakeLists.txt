@@ -31,6 +31,31 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)   # the command line (host/cli/main.cpp)
 
+# MPI (issue 24: one case on several ranks): ON where CMake finds an MPI for C++, and then every
+# module may use it (host/common/mpi_context.h; code calls MPI under `#if ODEM_HAVE_MPI`). OFF is
+# the single-process binary, which links no MPI library (tests/run_all.sh checks the asan build,
+# which is OFF). odem calls the C API only: the headers of the MPI-2 C++ bindings are left out
+# (MPI_CXX_SKIP_MPICXX; they were removed in MPI-3), though Open MPI's wrapper still names
+# libmpi_cxx, which the clang builds record as needed (unused; g++ links --as-needed).
+set(MPI_CXX_SKIP_MPICXX ON CACHE BOOL "Leave out the MPI-2 C++ bindings (odem uses the C API)")
+if(NOT DEFINED ODEM_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  set(ODEM_MPI_DEFAULT ${MPI_FOUND})
+endif()
+option(ODEM_MPI "Build with MPI (runs on several ranks; default: ON where MPI is found)"
+       ${ODEM_MPI_DEFAULT})
+if(ODEM_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_FOUND)
+    message(FATAL_ERROR "ODEM_MPI=ON, but CMake found no MPI for C++: install libopenmpi-dev and "
+            "openmpi-bin (tests/setup.sh), or configure with -DODEM_MPI=OFF for the "
+            "single-process build")
+  endif()
+  message(STATUS "odem: MPI ${MPI_CXX_VERSION} (${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "odem: ODEM_MPI=OFF, the single-process build")
+endif()
+
 # The CPU and emulated-device builds keep IEEE evaluation order (no FMA contraction), so their
 # results agree to round-off (tests/compare_builds.sh); the GPU build may contract.
 #
@@ -115,6 +140,9 @@ target_link_libraries(odem_options INTERFACE OpenMP::OpenMP_CXX)
 target_include_directories(odem_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_NAME="${ODEM_OFFLOAD}"
                            ODEM_VERSION="${PROJECT_VERSION}")
+if(ODEM_MPI)
+  target_compile_definitions(odem_options INTERFACE ODEM_HAVE_MPI=1)
+endif()
 add_library(odem_device_options INTERFACE)
 target_compile_options(odem_device_options INTERFACE ${ODEM_DEVICE_FLAGS})
 if(NOT ODEM_OFFLOAD STREQUAL "none")
@@ -159,6 +187,9 @@ endfunction()
 odem_module(common ${HDF5_LIBRARIES})
 target_include_directories(odem_common PUBLIC ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(odem_common PUBLIC ${HDF5_DEFINITIONS})
+if(ODEM_MPI)
+  target_link_libraries(odem_common PUBLIC MPI::MPI_CXX)
+endif()
 odem_module(engine odem_common Eigen3::Eigen)
 target_link_libraries(odem_engine PRIVATE odem_device_options)
 odem_module(io odem_engine nlohmann_json::nlohmann_json)

@@ -4,6 +4,9 @@
 # libraries they load (libomp, libomptarget and its CUDA plugin from /usr/lib/llvm-16/lib, HDF5,
 # ...) and the 50,000-grain reference bed (../shared/beds). The bundle is self-contained: copy the
 # folder (the device tool's `carry`) to a GPU machine that has the CUDA driver and nothing else.
+# Such a machine has no MPI runtime (Open MPI's MPI_Init needs its plugins and orted), so the
+# bundle is the single-process build, ODEM_MPI=OFF, in a build folder of its own
+# (build/PRESET-bundle: build/PRESET keeps the preset's MPI build).
 #
 # Usage: perf/gpu_bundle.sh [--preset nvptx|nvptx-gcc|host-device] [OUT]
 #                                                         (default: nvptx, build/gpu-bundle)
@@ -37,13 +40,14 @@ bed=../shared/beds/bed_50000.txt
 tests=(test_unit_execution_device test_physics_chung_ooi test_physics_rolling test_physics_energy
        test_physics_bonds test_unit_neighbors)
 
-cmake --preset "$preset" -DODEM_TESTS=ON >/dev/null
-cmake --build --preset "$preset" -j "$(nproc)" --target odem "${tests[@]}"
+build="build/${preset}-bundle"
+cmake --preset "$preset" -B "$build" -DODEM_TESTS=ON -DODEM_MPI=OFF >/dev/null
+cmake --build "$build" -j "$(nproc)" --target odem "${tests[@]}"
 
 rm -rf "$out"
 mkdir -p "$out/bin" "$out/lib" "$out/data"
-cp "build/$preset/odem" "$out/bin/"
-for t in "${tests[@]}"; do cp "build/$preset/tests/$t" "$out/bin/"; done
+cp "$build/odem" "$out/bin/"
+for t in "${tests[@]}"; do cp "$build/tests/$t" "$out/bin/"; done
 # Every shared library the binaries and the offload plugin load except the C runtime and the
 # CUDA driver (those come with the GPU machine); the plugin itself is loaded by name at run time.
 cp -L "${plugins[@]}" "$out/lib/"

@@ -64,3 +64,39 @@ set_tests_properties(Layout.CheckerFindsEachKindOfViolation PROPERTIES LABELS un
 add_test(NAME Layout.SourceTreeFollowsTheDependencyRuleAndTheLengthLimits
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layout.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(Layout.SourceTreeFollowsTheDependencyRuleAndTheLengthLimits PROPERTIES LABELS unit)
+
+# odem under mpirun (ODEM_MPI builds; label `mpi`; tests/run/mpi_ranks.sh): `odem info` on 3 ranks
+# (the layout from rank 0 only), `odem run` / `odem analyse` on 2 ranks refused with exit code 2
+# and one message, a run on 1 rank. Open MPI needs --oversubscribe for more ranks than cores,
+# and, as root, the two OMPI_ALLOW_RUN_AS_ROOT variables (harmless otherwise).
+if(ODEM_MPI)
+  set(mpiexec_flags ${MPIEXEC_PREFLAGS})
+  execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE mpiexec_version
+                  ERROR_VARIABLE mpiexec_version)
+  if(mpiexec_version MATCHES "Open MPI|OpenRTE")
+    list(APPEND mpiexec_flags --oversubscribe)
+  endif()
+  # mpi_NAME runs mode MODE of the script.
+  function(odem_mpi_test name mode)
+    add_test(NAME mpi_${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run/mpi_ranks.sh ${mode} $<TARGET_FILE:odem>
+                     ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG}
+                     ${mpiexec_flags})
+    set_tests_properties(mpi_${name} PROPERTIES LABELS mpi TIMEOUT 300 PROCESSORS 2 ENVIRONMENT
+      "${test_environment};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endfunction()
+  odem_mpi_test(info_ranks info)
+  odem_mpi_test(run_refused refused)
+  odem_mpi_test(one_rank_run one_rank)
+  # A run shared by 1, 2 and 3 ranks is bitwise the run on one (tests/mpi/mpi_bitwise.cpp).
+  add_executable(mpi_bitwise mpi/mpi_bitwise.cpp)
+  target_link_libraries(mpi_bitwise PRIVATE odem_device_code)
+  target_include_directories(mpi_bitwise PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  foreach(ranks 1 2 3)
+    add_test(NAME mpi_bitwise_${ranks}_ranks
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${mpiexec_flags}
+                     $<TARGET_FILE:mpi_bitwise> --steps 1000)
+    set_tests_properties(mpi_bitwise_${ranks}_ranks PROPERTIES LABELS mpi TIMEOUT 900 PROCESSORS 2
+      ENVIRONMENT "${test_environment};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endforeach()
+endif()

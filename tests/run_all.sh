@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Sets up and runs every test: the CPU build (ODEM_OFFLOAD=none) runs the unit + physics tests;
-# so do the emulated-device offload build (host-device) and the CPU build under ASan + UBSan
-# (preset asan), except the tests labelled `long` (the crater impacts: several times slower
-# there; tests/CMakeLists.txt); the case reader is fuzzed for 60 s (preset fuzz, tests/fuzz/);
-# the nvptx (GPU) builds, clang-16 and GCC 12, are compiled.
+# Sets up and runs every test: the CPU build (ODEM_OFFLOAD=none) runs the unit + physics tests
+# and, built with MPI (ODEM_MPI), the tests under mpirun (label `mpi`); so do the emulated-device
+# offload build (host-device) and the CPU build under ASan + UBSan (preset asan, built without
+# MPI: its binary must link no MPI library), except the tests labelled `long` (the crater
+# impacts: several times slower there; tests/CMakeLists.txt); the case reader is fuzzed for 60 s
+# (preset fuzz, tests/fuzz/); the nvptx (GPU) builds, clang-16 and GCC 12, are compiled.
 # A failed test step does not stop the run (a failed build does): every failed step, and the
 # failed tests run again with their output, are listed at the end, where a CI log's tail shows
 # them.
@@ -42,6 +43,13 @@ echo "=== build asan (AddressSanitizer + UndefinedBehaviorSanitizer, CPU) ==="
 cmake --preset asan >/dev/null
 cmake --build --preset asan -j "$jobs"
 run_ctest asan
+echo "=== the ODEM_MPI=OFF build (asan) links no MPI library ==="
+if ! dynamic=$(readelf -d build/asan/odem); then
+  failed+=("MPI-free OFF build")
+elif grep libmpi <<<"$dynamic"; then
+  echo "build/asan/odem (ODEM_MPI=OFF) links the MPI library above"
+  failed+=("MPI-free OFF build")
+fi
 echo "=== fuzz the case-file reader for 60 s (tests/fuzz/run_fuzz.sh) ==="
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$jobs"

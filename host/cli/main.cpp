@@ -11,6 +11,10 @@
 // with --resume).
 // Where OMP_WAIT_POLICY is unset, odem sets it to passive and runs itself again first
 // (host/common/wait_policy.h); OMP_WAIT_POLICY=active keeps the threads spinning.
+// Under mpirun (an ODEM_MPI build) every rank runs main: MPI is initialised after that
+// re-execution and finalized on every way out (host/common/mpi_context.h). `odem info` prints the
+// rank layout from rank 0; `odem run` and `odem analyse` on more than one rank stop with exit
+// code 2 (host/run/rank_guard.h); messages about the command line come from rank 0 only.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -18,18 +22,22 @@
 #include <vector>
 
 #include "host/common/errors.h"
+#include "host/common/mpi_context.h"
 #include "host/common/wait_policy.h"
 #include "host/engine/device_info.h"
 #include "host/run/bed_preparation.h"
+#include "host/run/build_info.h"
+#include "host/run/rank_guard.h"
 #include "host/run/run_driver.h"
 #include "host/scene/case_file.h"
 
 namespace {
 
 const char* kExitCodes =
-    "Exit codes: 0 done, 1 internal error, 2 bad input, 3 a run guard stopped the run, 4 output\n"
-    "failed, 5 an offload build found no device, 130 interrupted (a checkpoint was written;\n"
-    "continue with --resume). Case keys: cases/README.md.";
+    "Exit codes: 0 done, 1 internal error, 2 bad input (also odem run on more MPI ranks than\n"
+    "one), 3 a run guard stopped the run, 4 output failed, 5 an offload build found no device,\n"
+    "130 interrupted (a checkpoint was written; continue with --resume). Case keys:\n"
+    "cases/README.md.";
 
 // What `odem run` and `odem analyse` share: the case, --out and --set.
 struct CaseArguments {
@@ -61,6 +69,7 @@ odem::SimulationConfig load_case(const CaseArguments& a) {
 }
 
 int run_command(const CaseArguments& a, const std::string& command_line) {
+  odem::check_rank_count("odem run");
   if (!a.device.empty()) odem::choose_execution_device(a.device, "--device");
   odem::verify_execution_device(a.quiet);
   odem::SimulationConfig config = load_case(a);
@@ -76,6 +85,7 @@ int run_command(const CaseArguments& a, const std::string& command_line) {
 // `odem analyse`: the crater analysis (and figures) of a finished run folder again, with the
 // case's [analysis] as it is now (e.g. after changing analysis.bottom_height).
 int analyse_command(const CaseArguments& a) {
+  odem::check_rank_count("odem analyse");
   odem::analyse_run(load_case(a), a.quiet);
   return 0;
 }
@@ -111,47 +121,61 @@ int dispatch(int argc, char** argv) {
   CLI::App* info = app.add_subcommand("info", "build options, offload target, devices seen");
   const std::string first = argc > 1 ? argv[1] : "";
   if (!first.empty() && first[0] != '-' && first != "run" && first != "analyse" && first != "info")
-    throw odem::InputError(std::string("unknown command '") + argv[1] +
+    throw odem::CollectiveInputError(std::string("unknown command '") + argv[1] +
                            "' (odem run, odem analyse, odem info; odem --help)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (!odem::mpi().is_root()) return e.get_exit_code() == 0 ? 0 : 2;  // rank 0 says it
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     const std::string where = run->parsed() ? "odem run" : analyse->parsed() ? "odem analyse" : "odem";
     std::fprintf(stderr, "odem: error: %s (%s --help lists the options)\n", e.what(), where.c_str());
     return 2;
   }
   if (info->parsed()) {
-    std::fputs(odem::build_info().c_str(), stdout);
+    const std::string layout = odem::rank_layout();  // every rank takes part
+    if (odem::mpi().is_root()) std::fputs((odem::build_info() + layout).c_str(), stdout);
     return 0;
   }
   if (run->parsed()) return run_command(a, joined(argc, argv));
   return analyse_command(a);
 }
 
+// An error that ends this rank: "odem: KIND: message" on stderr, and its exit code. On several
+// ranks the message names the rank, and abort_all ends every rank with the code, since the others
+// may be waiting for this one in a collective call (host/common/mpi_context.h); on one rank main
+// returns the code and MPI is finalized.
+int fail(int code, const char* kind, const char* what) {
+  odem::MpiContext& m = odem::mpi();
+  const std::string rank =
+      m.size() > 1 ? "rank " + std::to_string(m.rank()) + " of " + std::to_string(m.size()) + ": "
+                   : "";
+  std::fprintf(stderr, "odem: %s%s%s\n", rank.c_str(), kind, what);
+  if (m.size() > 1) m.abort_all(code);
+  return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   odem::choose_passive_waiting(argv);  // may run odem again with OMP_WAIT_POLICY=passive
+  const odem::MpiSession mpi_session(argc, argv);  // finalizes MPI on every return below
   try {
     return dispatch(argc, argv);
-  } catch (const odem::InputError& e) {
-    std::fprintf(stderr, "odem: error: %s\n", e.what());
+  } catch (const odem::CollectiveInputError& e) {  // every rank alike: rank 0 says it
+    if (odem::mpi().is_root()) std::fprintf(stderr, "odem: error: %s\n", e.what());
     return 2;
+  } catch (const odem::InputError& e) {
+    return fail(2, "error: ", e.what());
   } catch (const odem::RunError& e) {
-    std::fprintf(stderr, "odem: run stopped: %s\n", e.what());
-    return 3;
+    return fail(3, "run stopped: ", e.what());
   } catch (const odem::Interrupted& e) {
-    std::fprintf(stderr, "odem: %s\n", e.what());
-    return 130;
+    return fail(130, "", e.what());
   } catch (const odem::DeviceUnavailable& e) {
-    std::fprintf(stderr, "odem: %s\n", e.what());
-    return 5;
+    return fail(5, "", e.what());
   } catch (const odem::OutputError& e) {
-    std::fprintf(stderr, "odem: output error: %s\n", e.what());
-    return 4;
+    return fail(4, "output error: ", e.what());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "odem: internal error: %s\n", e.what());
-    return 1;
+    return fail(1, "internal error: ", e.what());
   }
 }

@@ -10,6 +10,13 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Bad input that every MPI rank finds alike (the command line, a rank count odem cannot run on):
+// exit code 2 on every rank, the message printed by rank 0 only (host/cli/main.cpp,
+// host/common/mpi_context.h). Without MPI, or on one rank, the same as InputError.
+struct CollectiveInputError : InputError {
+  using InputError::InputError;
+};
+
 // A guard stopped the run (NaN, particle left the domain, unstable time step). Exit code 3.
 struct RunError : std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -168,6 +168,9 @@ struct SimulationConfig {
   // spinning sphere). Checked every guard_every steps; 0 = off.
   double max_energy_growth = 0.05;
   OutsideDomain outside_domain = OutsideDomain::stop;
+  // Run on this process alone even when it is one of several MPI ranks (a test's reference
+  // run); otherwise the run is shared by every rank of the job (host/engine/rank_exchange.h).
+  bool single_rank = false;
 
   std::vector<Material> materials;
   std::vector<MaterialPair> pairs;

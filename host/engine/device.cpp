@@ -199,6 +199,16 @@ void verify_execution_device(bool quiet) {
 #endif
 }
 
+int default_device_for_node_rank(int node_rank) {
+#if defined(ODEM_OFFLOAD_DEVICE)
+  const int seen = omp_get_num_devices();
+  return seen > 0 ? node_rank % seen : -1;
+#else
+  (void)node_rank;
+  return omp_get_initial_device();
+#endif
+}
+
 std::string offload_report() {
   std::ostringstream s;
 #if defined(ODEM_OFFLOAD_DEVICE)

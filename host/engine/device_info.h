@@ -33,6 +33,13 @@ std::string describe(const ExecutionPlace& place);
 // "x86_64 emulated device" for the host-device build; "" when unknown.
 std::string offload_device_name(int device);
 
+// The device a rank with node-local rank `node_rank` runs its kernels on by default when several
+// ranks share a node (issue 24: one device each, chosen by its node-local rank): in an offload
+// build device node_rank modulo omp_get_num_devices(), -1 when it sees none; the host
+// (omp_get_initial_device()) in the CPU build. A query for `odem info`: it chooses nothing, and
+// --device and ODEM_DEVICE do not enter it.
+int default_device_for_node_rank(int node_rank);
+
 // An offload build must not fall back to the CPU silently: throws DeviceUnavailable when it has
 // no device (and was not told to use the host) or when a region does not run on the device it
 // was asked for; says so on stderr (unless quiet) when it was told to use the host.

@@ -40,6 +40,7 @@ CellGrid grid_of(const SimulationConfig& cfg, double r_max, double skin) {
     throw InputError(m.str());
   }
   grid.nx = static_cast<int>(nx); grid.ny = static_cast<int>(ny); grid.nz = static_cast<int>(nz);
+  grid.lattice_nx = grid.nx; grid.lattice_ny = grid.ny; grid.lattice_nz = grid.nz;
   return grid;
 }
 
@@ -111,7 +112,7 @@ BondParams upload_bonds(const SimulationConfig& cfg, BondArrays& bonds) {
 
 }  // namespace
 
-DeviceState::DeviceState(const SimulationConfig& c) : cfg(c) {
+DeviceState::DeviceState(const SimulationConfig& c) : cfg(c), ranks(c.single_rank) {
   const int n = static_cast<int>(cfg.particles.size());
   if (n == 0) throw InputError("the case has no particles");
   check_start_state(cfg);
@@ -139,6 +140,7 @@ std::vector<std::pair<std::string, std::size_t>> DeviceState::bytes_by_part() co
           {"wall_list", wall_list.bytes()},
           {"cell_sort", sorter.bytes() + permuter.bytes()},
           {"bonds", bonds.bytes() + bond_of_slot.bytes()},
+          {"energy_terms", energy_terms.bytes()},
           {"other", params.bytes() + walls.bytes() + index_of_gid.bytes() +
                         tracked_ids.bytes() + tracked_values.bytes()}};
 }

@@ -1,9 +1,10 @@
 // DeviceState: the device-resident arrays of one run and their set-up from the case (particles,
 // pair parameters, walls and the wall list, the cell grid and sort, the neighbour list and the
-// partner shares, the index by global id, bonds, the tracked-particle gather). The parts of the
-// engine (host/engine/engine.h) share it: the step phases (step_phases.h) advance it, the guards
-// (guards.h) check it, checkpoints (checkpoint.h) save and restore its state arrays, and the host
-// download (host_download.h) copies from it. Nothing outside the engine module sees it.
+// partner shares, the index by global id, bonds, the tracked-particle gather, the energies'
+// terms). The parts of the engine (host/engine/engine.h) share it: the step phases (step_phases.h)
+// advance it, the guards (guards.h) check it, checkpoints (checkpoint.h) save and restore its
+// state arrays, and the host download (host_download.h) copies from it. Nothing outside the engine
+// module sees it.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -18,6 +19,8 @@
 #include "kernels/neighbor/neighbor_list.h"
 #include "kernels/neighbor/wall_list.h"
 #include "host/engine/config.h"
+#include "host/engine/term_sums.h"
+#include "host/engine/rank_exchange.h"
 
 namespace odem {
 
@@ -98,6 +101,9 @@ struct DeviceState {
   DeviceArray<int32_t> bond_of_slot;
   DeviceArray<int64_t> tracked_ids;
   DeviceArray<double> tracked_values;
+  TermSums energy_terms;  // the terms of the energies and their exact sums (term_sums.h)
+  // The other MPI ranks of the run (inactive on one rank): ghosts, moves, reductions.
+  RankExchange ranks;
 
   bool has_bonds() const { return bonds.size() > 0; }
   DomainBox domain() const { return {cfg.domain_min, cfg.domain_max}; }

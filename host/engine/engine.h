@@ -31,6 +31,12 @@ class Engine {
   // Stepping (step_phases.h).
   void advance(long steps) { run_.advance(steps); }
   void request_rebuild() { run_.rebuild_requested = true; }  // at the next step
+  RankReport rank_report() const {
+    const RankExchange& r = run_.ranks;
+    if (!r.active()) return {0, 1, static_cast<long>(run_.particles.size()), 0.0, 0.0, 0.0, 0};
+    return {r.rank(), r.ranks(), r.owned(), r.halo_bytes_per_step(), r.halo_seconds(),
+            r.migration_seconds(), r.rebalances()};
+  }
   long step() const { return run_.step; }
   double time() const { return run_.step * run_.cfg.dt; }
   const SimulationConfig& config() const { return run_.cfg; }

@@ -35,7 +35,9 @@ void check_overlaps(DeviceState& s, long step);
 void check_energy(DeviceState& s, long step, GuardState& g);
 
 // What the energy guard watches (J): kinetic + rotational + gravitational (from the domain
-// corner lowest along g) + elastic energy of the contacts and of the intact bonds.
+// corner lowest along g) + elastic energy of the contacts and of the intact bonds: the exact sum
+// of their terms, rounded once (term_sums.h), so the same bits whatever the thread count and the
+// storage order.
 double total_energy(DeviceState& s);
 
 }  // namespace odem

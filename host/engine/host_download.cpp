@@ -2,16 +2,68 @@
 #include "host/engine/host_download.h"
 
 #include <algorithm>
+#include <climits>
 #include <numeric>
 #include <string>
 
 #include "host/common/errors.h"
+#include "host/engine/host_particles.h"
 #include "kernels/loops/reductions.h"
 #include "kernels/loops/tracked_particles.h"
 
 namespace odem {
 
+namespace {
+
+// Every rank's particles from RankExchange::gather_owned, in global-id order.
+ParticleState gathered_particles(DeviceState& s) {
+  const HostParticles h = s.ranks.gather_owned(s.particles);
+  const int n = h.size();
+  std::vector<int> storage(n);
+  std::iota(storage.begin(), storage.end(), 0);
+  std::sort(storage.begin(), storage.end(), [&](int a, int b) { return h.gid[a] < h.gid[b]; });
+  ParticleState out;
+  out.resize(n);
+  auto vec = [&](int f, int i) { return Vec3{h.field[f][i], h.field[f + 1][i], h.field[f + 2][i]}; };
+  for (int k = 0; k < n; ++k) {
+    const int i = storage[k];
+    out.id[k] = h.gid[i];
+    out.position[k] = vec(kPosX, i);
+    out.velocity[k] = vec(kVelX, i);
+    out.angular_velocity[k] = vec(kOmegaX, i);
+    out.force[k] = vec(kForceX, i);
+    out.torque[k] = vec(kTorqueX, i);
+    out.radius[k] = h.field[kRadius][i];
+    out.material[k] = h.material[i];
+    out.flags[k] = h.flags[i];
+  }
+  return out;
+}
+
+// The particles `ids` of `all` (every particle, in global-id order), in the order given.
+ParticleState picked(const ParticleState& all, const std::vector<int64_t>& ids) {
+  ParticleState out;
+  out.resize(ids.size());
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const auto at = std::lower_bound(all.id.begin(), all.id.end(), ids[k]);
+    const std::size_t i = static_cast<std::size_t>(at - all.id.begin());
+    out.id[k] = all.id[i];
+    out.position[k] = all.position[i];
+    out.velocity[k] = all.velocity[i];
+    out.angular_velocity[k] = all.angular_velocity[i];
+    out.force[k] = all.force[i];
+    out.torque[k] = all.torque[i];
+    out.radius[k] = all.radius[i];
+    out.material[k] = all.material[i];
+    out.flags[k] = all.flags[i];
+  }
+  return out;
+}
+
+}  // namespace
+
 ParticleState download_particles(DeviceState& s) {
+  if (s.ranks.active()) return gathered_particles(s);
   ParticleArrays& p = s.particles;
   const int n = p.size();
   std::vector<int64_t> gid(n);
@@ -60,6 +112,7 @@ ParticleState download_tracked(DeviceState& s, const std::vector<int64_t>& ids,
     const auto gone = [id](const RemovedParticle& r) { return r.id == id; };
     if (std::none_of(removed.begin(), removed.end(), gone)) live.push_back(id);
   }
+  if (s.ranks.active()) return picked(gathered_particles(s), live);
   const int count = static_cast<int>(live.size());
   ParticleState out;
   out.resize(count);
@@ -95,24 +148,40 @@ BondState download_bonds(DeviceState& s) {
     out.b[k] = s.cfg.bonds[k].b;
   }
   s.bonds.broken_step().download(out.broken_step.data(), nb);
+  if (s.ranks.active()) {  // each bond from the rank that owns its end i (kernels/loops/bonds.h)
+    std::vector<int32_t> end_i(nb), flags(s.particles.size());
+    copy_device_to_host(end_i.data(), s.bonds.view().i, nb * sizeof(int32_t));
+    s.particles.flags().download(flags.data(), flags.size());
+    for (long k = 0; k < nb; ++k)
+      if (end_i[k] < 0 || (flags[end_i[k]] & kFlagGhost)) out.broken_step[k] = INT64_MIN;
+    s.ranks.max(out.broken_step.data(), static_cast<int>(nb));
+  }
   return out;
 }
 
 EnergyReport total_kinetic_energy(DeviceState& s) {
-  const KineticEnergy e = kinetic_energy(s.particles.view());
-  return {e.translational, e.rotational};
+  const ParticleView p = s.particles.view();
+  TermSums& t = s.energy_terms;
+  t.layout({static_cast<std::size_t>(p.n), static_cast<std::size_t>(p.n)});
+  kinetic_energy_terms(p, t.block(0), t.block(1));
+  const std::vector<ExactSum> e = t.sum(s.ranks);
+  return {e[0].to_double(), e[1].to_double()};
 }
 
 double total_gravitational_energy(DeviceState& s) {
-  return gravitational_energy(s.particles.view(), s.cfg.gravity);
+  const ParticleView p = s.particles.view();
+  TermSums& t = s.energy_terms;
+  t.layout({static_cast<std::size_t>(p.n)});
+  gravitational_energy_terms(p, s.cfg.gravity, 0.0, t.block(0));
+  return t.sum(s.ranks)[0].to_double();
 }
 
 long contact_count(DeviceState& s) {
-  return count_nonzero(s.shares.touching(), s.neighbors.contacts());
+  return s.ranks.sum(count_touching_pairs(s.particles.view(), s.neighbors.view(), s.shares.view().touching));
 }
 
 long wall_contact_count(DeviceState& s) {
-  return count_nonzero(s.wall_list.touching(), s.wall_list.entries());
+  return s.ranks.sum(count_touching_walls(s.particles.view(), s.wall_list.view(), s.wall_list.entries()));
 }
 
 }  // namespace odem

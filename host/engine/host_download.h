@@ -21,7 +21,9 @@ ParticleState download_tracked(DeviceState& s, const std::vector<int64_t>& ids,
 // The bonds in the order of the case's bonds, with the step each broke at.
 BondState download_bonds(DeviceState& s);
 
-EnergyReport total_kinetic_energy(DeviceState& s);  // device reduction, two scalars back
+// The energies: exact sums of per-particle terms (term_sums.h), independent of the thread count
+// and the storage order.
+EnergyReport total_kinetic_energy(DeviceState& s);
 double total_gravitational_energy(DeviceState& s);   // -sum m g . x (J)
 long contact_count(DeviceState& s);                  // touching particle pairs now
 long wall_contact_count(DeviceState& s);             // touching particle-wall pairs now

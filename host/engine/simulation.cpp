@@ -18,6 +18,7 @@ ParticleState Simulation::download(const std::vector<int64_t>& ids) const {
 }
 const RunCounters& Simulation::counters() const { return engine_->counters(); }
 void Simulation::request_rebuild() { engine_->request_rebuild(); }
+RankReport Simulation::rank_report() const { return engine_->rank_report(); }
 void Simulation::save_checkpoint(const std::string& path) const { engine_->save_checkpoint(path); }
 void Simulation::load_checkpoint(const std::string& path) { engine_->load_checkpoint(path); }
 void Simulation::set_run_history(const RunHistory& h) { engine_->set_run_history(h); }

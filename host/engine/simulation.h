@@ -79,6 +79,17 @@ struct RunHistory {
   int64_t segments = 0;       // the processes that made them
 };
 
+// This process's share of a run on several MPI ranks (host/engine/rank_exchange.h); one rank:
+// ranks = 1, owned = every particle, no halo.
+struct RankReport {
+  int rank = 0, ranks = 1;
+  long owned = 0;                   // particles this rank owns (ghosts aside)
+  double halo_bytes_per_step = 0.0; // ghost state sent per step, on average
+  double halo_seconds = 0.0;        // wall time in the ghost exchange
+  double migration_seconds = 0.0;   // wall time in the moves at rebuilds
+  long rebalances = 0;              // boxes cut again for balance
+};
+
 class Engine;
 
 class Simulation {
@@ -97,11 +108,14 @@ class Simulation {
   // Only the named particles (global ids), in the order given, without removed ones: a small
   // device gather.
   ParticleState download(const std::vector<int64_t>& ids) const;
-  EnergyReport kinetic_energy() const;    // device reduction, two scalars back
+  // The energies are exact sums of per-particle (contact, bond) terms computed on the device,
+  // rounded once (host/engine/term_sums.h): the same bits whatever the thread count or the
+  // particles' storage order.
+  EnergyReport kinetic_energy() const;
   double gravitational_energy() const;    // sum m g.(x) relative to origin, -m g . x (J)
   // What the energy guard watches (J): kinetic + rotational + gravitational (from the domain
   // corner lowest along g) + elastic energy of the contacts (normal, tangential and rolling
-  // springs) and of the intact bonds. A few device reductions.
+  // springs) and of the intact bonds.
   double total_energy() const;
   // The energy guard's reference: the lowest total_energy() at a check so far (NaN while off).
   double energy_reference() const;
@@ -127,6 +141,8 @@ class Simulation {
   // null after loading a checkpoint written before checkpoints kept it.
   void set_run_history(const RunHistory& history);
   const RunHistory* run_history() const;
+
+  RankReport rank_report() const;
 
   // Force a neighbour rebuild (and re-sort) at the next step, e.g. to test history carry-over.
   void request_rebuild();

@@ -2,6 +2,8 @@
 // are templates in the header.
 #include "host/engine/step_phases.h"
 
+#include <climits>
+#include <string>
 #include <vector>
 
 #include "kernels/loops/integrator.h"
@@ -15,6 +17,7 @@ namespace odem {
 // spring increment, and nothing is kept (SpringSteps, kernels/contact/contact_params.h); a
 // contact rolling at t0 feels it. Bonds (odem's own) get no spring increment there.
 StepPhases::StepPhases(const SimulationConfig& c) : DeviceState(c) {
+  ranks.start(*this);
   rebuild(/*carry_history=*/false);
   compute_forces(cfg.dt, /*kick=*/false, /*drift=*/false, /*setup=*/true);
   forget_contact_springs();
@@ -27,6 +30,8 @@ void StepPhases::advance(long steps) {
   double max_disp2 = 0.0;
   for (long k = 0; k < steps; ++k) {
     if (!drifted) max_disp2 = half_kick_and_drift(cfg.dt);
+    ranks.exchange_ghosts(particles);
+    max_disp2 = ranks.max(max_disp2);
     if (max_disp2 > half_skin2 || rebuild_requested) rebuild(/*carry_history=*/true);
     const bool guard_next = cfg.guard_every > 0 && (step + 1) % cfg.guard_every == 0;
     drifted = k + 1 < steps && !guard_next;
@@ -67,6 +72,12 @@ void StepPhases::rebuild(bool carry_history) {
 
 long StepPhases::sort_and_reorder() {
   const long outside = check_particles(*this, step);
+  if (ranks.active()) {  // outside > 0 stopped the run: no removal on several ranks (RankExchange::start)
+    ranks.redistribute(*this);
+    sorter.sort(grid, particles.view());
+    permuter.apply(particles, sorter.order());
+    return outside;
+  }
   const DomainBox box = domain();
   sorter.sort(grid, particles.view(), outside > 0 ? &box : nullptr);
   const int32_t* order = sorter.order();
@@ -86,21 +97,33 @@ void StepPhases::drop_removed(int kept) {
 }
 
 void StepPhases::build_lists(bool carry_history, long removed_now) {
-  const long pairs = neighbors.build(grid, sorter.cell_start(), particles.view(), skin,
-                                     sorter.order(), carry_history, shares.forces(),
-                                     cfg.contact_pool);
-  wall_list.build(particles.view(), walls.data(), static_cast<int>(walls.size()), skin,
-                  sorter.order(), carry_history);
+  const int32_t* previous = ranks.previous_index(sorter.order(), particles.size());
+  const long pairs = neighbors.build(grid, sorter.cell_start(), particles.view(), skin, previous,
+                                     carry_history, shares.forces(), cfg.contact_pool);
+  wall_list.build(particles.view(), walls.data(), static_cast<int>(walls.size()), skin, previous,
+                  carry_history);
   shares.resize(neighbors.near_pairs(), neighbors.contacts());
   index_particles_by_gid(particles.view(), index_of_gid.data());
+  ranks.restore_arrivals(*this);
   if (has_bonds()) {
     refresh_bond_ends(bonds.view(), index_of_gid.data());
+    if (ranks.active()) check_bond_ends();
     if (removed_now > 0) counters.broken_bonds += break_bonds_of_removed(bonds.view(), step);
     find_bond_slots();
   }
   reset_reference_positions(particles.view());
   counters.pairs = pairs;
   counters.direct_sums = neighbors.direct_sums();
+}
+
+void StepPhases::check_bond_ends() {
+  const int64_t k = ranks.min(first_bond_missing_an_end(particles.view(), bonds.view()));
+  if (k == INT64_MAX) return;
+  throw RunError("step " + std::to_string(step) + ": bond " + std::to_string(k) + " (particles " +
+                 std::to_string(cfg.bonds[k].a) + " and " + std::to_string(cfg.bonds[k].b) +
+                 ") is intact but its particles are more than a neighbour cell apart, beyond the "
+                 "layer of cells another MPI rank shares: run on fewer ranks, or with a larger "
+                 "simulation.skin (a larger cell)");
 }
 
 void StepPhases::find_bond_slots() {

@@ -60,6 +60,10 @@ class StepPhases : public DeviceState {
   // needs it only with bonds; the benchmarks also run the bond-capable kernels without.
   void find_bond_slots();
 
+  // On several MPI ranks: every intact bond with an end owned here has its other end here too
+  // (RunError, on every rank alike, if not).
+  void check_bond_ends();
+
   // The forces of a step, phase by phase. dt advances the contact and bond springs (0 at
   // start-up: forces only); assemble() kicks by dt_kick (0: forces only).
   // The far pairs that start to touch get their contacts after the kernel (kernels/neighbor/neighbor_list.h).
@@ -102,7 +106,7 @@ class StepPhases : public DeviceState {
     const SpringSteps springs = setup ? SpringSteps(0.0, dt) : SpringSteps(dt);
     pair_forces<Law, HasBonds>(springs);
     const double t1 = omp_get_wtime();
-    if constexpr (HasBonds) counters.broken_bonds += bond_forces(setup ? 0.0 : dt);
+    if constexpr (HasBonds) counters.broken_bonds += ranks.sum(bond_forces(setup ? 0.0 : dt));
     const double t2 = omp_get_wtime();
     if constexpr (HasWalls) wall_forces<Law>(springs);
     const double max_disp2 = assemble<HasWalls, HasBonds>(kick ? cfg.dt : 0.0, drift ? cfg.dt : 0.0);

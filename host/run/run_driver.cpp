@@ -20,8 +20,10 @@
 #include "host/engine/device_info.h"
 #include "host/common/errors.h"
 #include "host/common/install_paths.h"
+#include "host/common/mpi_context.h"
 #include "host/common/wait_policy.h"
 #include "host/io/run_output.h"
+#include "host/run/build_info.h"
 #include "host/run/run_log.h"
 #include "host/engine/simulation.h"
 #include "host/engine/timestep_check.h"
@@ -252,21 +254,6 @@ nlohmann::json analyse_run(const SimulationConfig& config, bool quiet) {
   }
   finish_outputs(config, read_snapshot(dir + "/" + first), dir + "/" + last, summary, quiet);
   return summary;
-}
-
-std::string build_info() {
-  std::ostringstream s;
-  s << "odem " << ODEM_VERSION << "\n";
-  s << "offload: " << ODEM_OFFLOAD_NAME << "\n";
-#if defined(__clang__)
-  s << "compiler: clang " << __clang_major__ << "." << __clang_minor__ << "\n";
-#elif defined(__GNUC__)
-  s << "compiler: gcc " << __GNUC__ << "." << __GNUC_MINOR__ << "\n";
-#endif
-  s << "OpenMP: " << _OPENMP << ", host threads: " << omp_get_max_threads() << "\n";
-  s << wait_policy_line();
-  s << offload_report();
-  return s.str();
 }
 
 namespace {
@@ -527,6 +514,8 @@ nlohmann::json run_summary(const Simulation& sim, const SimulationConfig& config
       {"execution", execution_json(place)},
       {"threads", omp_get_max_threads()},
       {"openmp_wait_policy", {{"policy", wait.policy}, {"source", wait.source}}},
+      {"mpi_library", MpiContext::library_version()},
+      {"mpi_ranks", mpi().size()},
       {"steps", sim.step()},
       {"dt", config.dt},
       {"simulated_time", sim.time()},

@@ -34,7 +34,4 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options);
 // the case has no crater analysis or the folder holds no finished run.
 nlohmann::json analyse_run(const SimulationConfig& config, bool quiet);
 
-// Build options, offload target and devices seen, as printed by `odem info`.
-std::string build_info();
-
 }  // namespace odem

@@ -21,6 +21,7 @@
 // default (a bond under compression is held by the grains' contact, not the cement), or
 // |K_n (L - L0)| with `tension_only = false`.
 #pragma once
+#include <climits>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -111,7 +112,7 @@ inline void break_bond(const BondView& b, long k, int64_t step) {
 ODEM_DEVICE_END
 
 // Updates every intact bond, checks breakage, and writes its force/torque shares.
-// Returns the number of bonds that broke in this step.
+// Returns the number of bonds that broke in this step (whose end i this rank owns).
 inline long compute_bond_forces(const ParticleView p, const BondView b, const BondParams bp,
                                 double dt, int64_t step) {
   const long nb = b.n;
@@ -123,6 +124,10 @@ inline long compute_bond_forces(const ParticleView p, const BondView b, const Bo
       continue;
     }
     const int i = b.i[k], j = b.j[k];
+    if (i < 0 || j < 0) {  // an end held by no rank near this one (host/engine/rank_exchange.h)
+      zero_bond_shares(b, k);
+      continue;
+    }
     const Vec3 d = load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j);
     const double len = norm(d);
     const Vec3 nrm = (1.0 / len) * d;
@@ -150,7 +155,7 @@ inline long compute_bond_forces(const ParticleView p, const BondView b, const Bo
     const double tau = norm(fs) * c.inv_area + norm(mt) * c.rb_over_polar;
     if (sigma >= bp.tensile_strength || tau >= bp.shear_strength) {
       break_bond(b, k, step);
-      ++broke;
+      broke += !(p.flags[i] & kFlagGhost);  // counted once: by the rank that owns end i
       continue;
     }
     b.fs_x[k] = fs.x; b.fs_y[k] = fs.y; b.fs_z[k] = fs.z;
@@ -267,6 +272,23 @@ inline void refresh_bond_ends(const BondView b, const int32_t* index_of_gid) {
     b.i[k] = index_of_gid[b.gid_i[k]];
     b.j[k] = index_of_gid[b.gid_j[k]];
   }
+}
+
+// Intact bonds with one end here, owned (no ghost), and the other on no rank near: the lowest
+// such bond (INT64_MAX if none). On several MPI ranks a bond's ends must lie within the layer of
+// cells around a rank (host/engine/rank_exchange.h), as they do while it holds (its length is
+// below a cell edge).
+inline int64_t first_bond_missing_an_end(const ParticleView p, const BondView b) {
+  const long nb = b.n;
+  int64_t first = INT64_MAX;
+  ODEM_FOR_CLAUSES(reduction(min : first) firstprivate(p, b))
+  for (long k = 0; k < nb; ++k) {
+    const int i = b.i[k], j = b.j[k];
+    if (b.broken[k] || (i < 0) == (j < 0)) continue;
+    const int here = i >= 0 ? i : j;
+    if (!(p.flags[here] & kFlagGhost) && k < first) first = k;
+  }
+  return first;
 }
 
 // Bonds with an end that was removed (index_of_gid = -1 after refresh_bond_ends; a particle that

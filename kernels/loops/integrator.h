@@ -18,7 +18,8 @@ inline void half_kick(const ParticleView& p, int i, Vec3 f, Vec3 t, double dt) {
 
 // First half-kick (force f, torque t) and drift of particle i. Returns its squared displacement
 // since the last neighbour build; a non-finite position returns 1e300 (it forces a rebuild,
-// where the guard names the particle).
+// where the guard names the particle). A ghost (kFlagGhost) returns 0: its owner counts it, and
+// its state is overwritten by the owner's before the next force pass.
 inline double kick_and_drift_particle(const ParticleView& p, int i, Vec3 f, Vec3 t, double dt) {
   half_kick(p, i, f, t, dt);
   p.x[i] += dt * p.vx[i];
@@ -26,6 +27,7 @@ inline double kick_and_drift_particle(const ParticleView& p, int i, Vec3 f, Vec3
   p.z[i] += dt * p.vz[i];
   const double dx = p.x[i] - p.x_ref[i], dy = p.y[i] - p.y_ref[i], dz = p.z[i] - p.z_ref[i];
   const double d2 = dx * dx + dy * dy + dz * dz;
+  if (p.flags[i] & kFlagGhost) return 0.0;
   return d2 == d2 ? d2 : 1e300;
 }
 

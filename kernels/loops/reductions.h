@@ -1,4 +1,5 @@
-// Whole-state reductions on the device: guards, energies, counts. Each returns a few scalars.
+// Whole-state reductions on the device: guards and counts, each returning a few scalars, and the
+// energies' terms, which the host sums exactly (host/engine/term_sums.h).
 #pragma once
 #include <cstdint>
 
@@ -30,6 +31,7 @@ inline ParticleCheck check_particle_states(const ParticleView p, const DomainBox
   ODEM_FOR_CLAUSES(reduction(+ : bad, out) reduction(min : first_bad, first_out)
                    firstprivate(p, box))
   for (int i = 0; i < n; ++i) {
+    if (p.flags[i] & kFlagGhost) continue;  // its owner counts it
     const double x = p.x[i], y = p.y[i], z = p.z[i];
     const double sum = x + y + z + p.vx[i] + p.vy[i] + p.vz[i] + p.wx[i] + p.wy[i] + p.wz[i];
     if (sum - sum != 0.0) {  // NaN or infinite somewhere
@@ -134,17 +136,21 @@ inline double gravitational_energy_of(const ParticleView& p, int i, Vec3 g, doub
 
 ODEM_DEVICE_END
 
-// sum 1/2 m v^2 and sum 1/2 I w^2 over particles of finite mass.
-inline KineticEnergy kinetic_energy(const ParticleView p) {
+// The energies are summed on the host, exactly (host/engine/term_sums.h, kernels/core/exact_sum.h):
+// the loops below write one term per particle, contact, wall entry or bond into device arrays, so
+// that the sums depend neither on the thread count nor on the storage order or a split of the
+// particles into partial sums (the ranks of a domain decomposition).
+
+// 1/2 m v^2 and 1/2 I w^2 of every particle (zero for a fixed one): translational[i],
+// rotational[i].
+inline void kinetic_energy_terms(const ParticleView p, double* translational, double* rotational) {
   const int n = p.n;
-  double et = 0.0, er = 0.0;
-  ODEM_FOR_CLAUSES(reduction(+ : et, er) firstprivate(p))
+  ODEM_FOR(p, translational, rotational)
   for (int i = 0; i < n; ++i) {
-    const KineticEnergy e = kinetic_energy_of(p, i);
-    et += e.translational;
-    er += e.rotational;
+    const KineticEnergy e = (p.flags[i] & kFlagGhost) ? KineticEnergy{0.0, 0.0} : kinetic_energy_of(p, i);
+    translational[i] = e.translational;
+    rotational[i] = e.rotational;
   }
-  return {et, er};
 }
 
 // The particle of the largest kinetic energy (translational + rotational) and its storage index
@@ -173,34 +179,34 @@ inline LargestKinetic largest_kinetic_energy(const ParticleView p) {
   return {largest, where};
 }
 
-// The energy the energy guard watches (host/engine/simulation.cpp), in joules: kinetic, rotational,
-// gravitational (-sum m g.(x - c), c the domain corner lowest along g, so >= 0 inside the domain;
-// g_dot_datum = g.c) and the elastic energy of the touching contacts, pairs and walls (touching
-// flags of the last force evaluation; bonded pairs have none), of the contact law Law
-// (contact_elastic_energy, kernels/contact/contact_models.h). The bonds' energy is separate.
-struct MechanicalEnergy {
-  double kinetic, rotational, gravitational, elastic;
-};
-
+// The energy the energy guard watches (host/engine/guards.cpp), in joules, is the exact sum of
+// these terms and of the bonds' (bond_elastic_energy_terms): the kinetic and rotational terms
+// (kinetic_energy_terms), the gravitational ones (gravitational_energy_terms with c the domain
+// corner lowest along g, so >= 0 inside the domain), and the elastic energy of the touching
+// contacts, pairs and walls (touching flags of the last force evaluation; bonded pairs have none),
+// of the contact law Law (contact_elastic_energy, kernels/contact/contact_models.h), written here:
+// pair[c] for every contact c < contacts of the neighbour list (zero where not touching, and for
+// the pool's unclaimed contacts), wall[k] for every wall entry k. A pair's energy is symmetric in
+// its two particles: its term does not depend on which of them owns it. A ghost (kFlagGhost)
+// adds nothing: a pair is listed under the same particle on every rank that holds it (the
+// storage order is the same everywhere, host/engine/rank_exchange.h), so a pair a ghost owns
+// here is counted on the rank that owns that particle, once; its wall contacts too.
 template <class Law>
-MechanicalEnergy particle_and_contact_energy(
-    const ParticleView p, const NeighborView nl, const PairHistoryView h, const uint8_t* touching,
-    const Wall* walls, const WallListView wl, const PairParams* params,
-    int n_materials, Vec3 g, double g_dot_datum) {
+void contact_energy_terms(const ParticleView p, const NeighborView nl, const PairHistoryView h,
+                          const uint8_t* touching, long contacts, const Wall* walls,
+                          const WallListView wl, const PairParams* params, int n_materials,
+                          double* pair, double* wall) {
   const int n = p.n;
-  double et = 0.0, er = 0.0, eg = 0.0, eu = 0.0;
-  ODEM_FOR_CLAUSES(reduction(+ : et, er, eg, eu)
-                   firstprivate(p, nl, h, touching, walls, wl, params, g))
+  ODEM_FOR(pair)
+  for (long c = 0; c < contacts; ++c) pair[c] = 0.0;
+  ODEM_FOR(p, nl, h, touching, walls, wl, params, pair, wall)
   for (int i = 0; i < n; ++i) {
-    const KineticEnergy e = kinetic_energy_of(p, i);
-    et += e.translational;
-    er += e.rotational;
-    eg += gravitational_energy_of(p, i, g, g_dot_datum);
     const Vec3 xi = load3(p.x, p.y, p.z, i);
     const double ri = p.radius[i];
     const int row = p.material[i] * n_materials;
     const int near = nl.far_start[0];
-    for (int r = 0; r < 2; ++r) {
+    const bool ghost = (p.flags[i] & kFlagGhost) != 0;
+    for (int r = 0; r < 2 && !ghost; ++r) {
       for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
         const int c = contact_of_slot(nl, near, s);
         if (c < 0 || !touching[c]) continue;
@@ -208,61 +214,83 @@ MechanicalEnergy particle_and_contact_energy(
         const double rj = p.radius[j];
         const double overlap = ri + rj - norm(xi - load3(p.x, p.y, p.z, j));
         if (overlap <= 0.0) continue;
-        eu += contact_elastic_energy<Law>(overlap, ri * rj / (ri + rj),
-                                          reduced_from_inverses(p.inv_mass[i], p.inv_mass[j]),
-                                          params[row + p.material[j]],
-                                     Vec3{h.shear_x[c], h.shear_y[c], h.shear_z[c]},
-                                     Vec3{h.roll_x[c], h.roll_y[c], h.roll_z[c]});
+        pair[c] = contact_elastic_energy<Law>(overlap, ri * rj / (ri + rj),
+                                              reduced_from_inverses(p.inv_mass[i], p.inv_mass[j]),
+                                              params[row + p.material[j]],
+                                              Vec3{h.shear_x[c], h.shear_y[c], h.shear_z[c]},
+                                              Vec3{h.roll_x[c], h.roll_y[c], h.roll_z[c]});
       }
     }
     for (int k = wl.start[i]; k < wl.start[i + 1]; ++k) {
-      const Wall& wall = walls[wl.wall[k]];
+      const Wall& w = walls[wl.wall[k]];
       double distance;
       Vec3 normal;
-      if (!wl.touching[k] || !wall_distance(wall, xi, distance, normal) || distance >= ri)
-        continue;
-      eu += contact_elastic_energy<Law>(ri - distance, ri, reduced_from_inverses(p.inv_mass[i], 0.0),
-                                        params[row + wall.material],
-                                   Vec3{wl.shear_x[k], wl.shear_y[k], wl.shear_z[k]},
-                                   Vec3{wl.roll_x[k], wl.roll_y[k], wl.roll_z[k]});
+      wall[k] = 0.0;
+      if (ghost || !wl.touching[k] || !wall_distance(w, xi, distance, normal) || distance >= ri) continue;
+      wall[k] = contact_elastic_energy<Law>(ri - distance, ri,
+                                            reduced_from_inverses(p.inv_mass[i], 0.0),
+                                            params[row + w.material],
+                                            Vec3{wl.shear_x[k], wl.shear_y[k], wl.shear_z[k]},
+                                            Vec3{wl.roll_x[k], wl.roll_y[k], wl.roll_z[k]});
     }
   }
-  return {et, er, eg, eu};
 }
 
-// Elastic energy of the intact bonds (kernels/loops/bonds.h): 1/2 K_n (L - L0)^2 + |F_s|^2 / (2 K_t)
-// + |M_t|^2 / (2 K_tor) + |M_b|^2 / (2 K_ben).
-inline double bond_elastic_energy(const ParticleView p, const BondView b) {
+// Elastic energy of every bond (kernels/loops/bonds.h), zero for a broken one and for one whose
+// end i this rank does not own (an absent end, or a ghost: the rank that owns i counts it): out[k] =
+// 1/2 K_n (L - L0)^2 + |F_s|^2 / (2 K_t) + |M_t|^2 / (2 K_tor) + |M_b|^2 / (2 K_ben).
+inline void bond_elastic_energy_terms(const ParticleView p, const BondView b, double* out) {
   const long nb = b.n;
-  double e = 0.0;
-  ODEM_FOR_CLAUSES(reduction(+ : e) firstprivate(p, b))
+  ODEM_FOR(p, b, out)
   for (long k = 0; k < nb; ++k) {
-    if (b.broken[k]) continue;
     const int i = b.i[k], j = b.j[k];
+    if (b.broken[k] || i < 0 || j < 0 || (p.flags[i] & kFlagGhost)) {
+      out[k] = 0.0;
+      continue;
+    }
     const double stretch = norm(load3(p.x, p.y, p.z, i) - load3(p.x, p.y, p.z, j)) - b.length0[k];
     const BondConstants& c = b.constants[k];
     const Vec3 fs{b.fs_x[k], b.fs_y[k], b.fs_z[k]}, mt{b.mt_x[k], b.mt_y[k], b.mt_z[k]},
         mb{b.mb_x[k], b.mb_y[k], b.mb_z[k]};
-    e += 0.5 * c.k_n * stretch * stretch + 0.5 * dot(fs, fs) / c.k_t +
-         0.5 * dot(mt, mt) / c.k_tor + 0.5 * dot(mb, mb) / c.k_ben;
+    out[k] = 0.5 * c.k_n * stretch * stretch + 0.5 * dot(fs, fs) / c.k_t +
+             0.5 * dot(mt, mt) / c.k_tor + 0.5 * dot(mb, mb) / c.k_ben;
   }
-  return e;
 }
 
-// Potential energy in the gravity field g: -sum m g.x (J).
-inline double gravitational_energy(const ParticleView p, Vec3 g) {
+// Potential energy -m g.(x - c) of every particle in the gravity field g (g_dot_datum = g.c;
+// zero for a fixed particle): out[i].
+inline void gravitational_energy_terms(const ParticleView p, Vec3 g, double g_dot_datum,
+                                       double* out) {
   const int n = p.n;
-  double e = 0.0;
-  ODEM_FOR_CLAUSES(reduction(+ : e) firstprivate(p, g))
-  for (int i = 0; i < n; ++i) e += gravitational_energy_of(p, i, g, 0.0);
-  return e;
+  ODEM_FOR(p, g, out)
+  for (int i = 0; i < n; ++i)
+    out[i] = (p.flags[i] & kFlagGhost) ? 0.0 : gravitational_energy_of(p, i, g, g_dot_datum);
 }
 
-inline long count_nonzero(const uint8_t* flags, long n) {
-  long c = 0;
-  ODEM_FOR_REDUCE(+ : c, flags)
-  for (long k = 0; k < n; ++k) c += flags[k] != 0;
-  return c;
+// Touching pair contacts (touching flags of the last force evaluation) whose owner is no ghost:
+// each pair counted once over the ranks (see contact_energy_terms).
+inline long count_touching_pairs(const ParticleView p, const NeighborView nl, const uint8_t* touching) {
+  const int n = p.n;
+  long count = 0;
+  ODEM_FOR_CLAUSES(reduction(+ : count) firstprivate(p, nl, touching))
+  for (int i = 0; i < n; ++i) {
+    if (p.flags[i] & kFlagGhost) continue;
+    const int near = nl.far_start[0];
+    for (int r = 0; r < 2; ++r)
+      for (int s = region_start(nl, r)[i]; s < region_start(nl, r)[i + 1]; ++s) {
+        const int c = contact_of_slot(nl, near, s);
+        count += c >= 0 && touching[c];
+      }
+  }
+  return count;
+}
+
+// Touching wall contacts of particles that are no ghosts.
+inline long count_touching_walls(const ParticleView p, const WallListView wl, long entries) {
+  long count = 0;
+  ODEM_FOR_CLAUSES(reduction(+ : count) firstprivate(p, wl))
+  for (long k = 0; k < entries; ++k) count += wl.touching[k] && !(p.flags[wl.particle[k]] & kFlagGhost);
+  return count;
 }
 
 }  // namespace odem

@@ -15,10 +15,18 @@
 ODEM_DEVICE_BEGIN
 namespace odem {
 
+// The cells nx x ny x nz of a run, a box of the lattice of the whole domain (origin lo, edge
+// 1 / inv_cell, lattice_n cells along each axis) that starts at lattice cell `offset`: the whole
+// lattice on one MPI rank, one rank's cells and the layer around them on several
+// (host/engine/rank_exchange.h). A particle's cell is found on the lattice, then in the box, so
+// that every rank finds the same cell for it (the same arithmetic) and orders its particles as
+// one rank would: cells in lattice order, (z, y, x), then global id.
 struct CellGrid {
   double lo_x, lo_y, lo_z;
   double inv_cell;  // 1 / cell edge
   int nx, ny, nz;
+  int offset_x = 0, offset_y = 0, offset_z = 0;
+  int lattice_nx = 0, lattice_ny = 0, lattice_nz = 0;
 };
 
 inline int clamp_cell(double u, int n) {
@@ -26,11 +34,25 @@ inline int clamp_cell(double u, int n) {
   return u < 0.0 ? 0 : (c >= n ? n - 1 : c);
 }
 
+// Coordinate u's cell along one axis of the grid: on the lattice (clamped to it), then in the box
+// (clamped to it).
+inline int cell_along(double u, double lo, double inv_cell, int lattice_n, int offset, int n) {
+  const int c = clamp_cell((u - lo) * inv_cell, lattice_n) - offset;
+  return c < 0 ? 0 : (c >= n ? n - 1 : c);
+}
+
+inline int cell_x(const CellGrid& g, double x) {
+  return cell_along(x, g.lo_x, g.inv_cell, g.lattice_nx, g.offset_x, g.nx);
+}
+inline int cell_y(const CellGrid& g, double y) {
+  return cell_along(y, g.lo_y, g.inv_cell, g.lattice_ny, g.offset_y, g.ny);
+}
+inline int cell_z(const CellGrid& g, double z) {
+  return cell_along(z, g.lo_z, g.inv_cell, g.lattice_nz, g.offset_z, g.nz);
+}
+
 inline int cell_of(const CellGrid& g, double x, double y, double z) {
-  const int cx = clamp_cell((x - g.lo_x) * g.inv_cell, g.nx);
-  const int cy = clamp_cell((y - g.lo_y) * g.inv_cell, g.ny);
-  const int cz = clamp_cell((z - g.lo_z) * g.inv_cell, g.nz);
-  return (cz * g.ny + cy) * g.nx + cx;
+  return (cell_z(g, z) * g.ny + cell_y(g, y)) * g.nx + cell_x(g, x);
 }
 
 // The box particle centres must stay in ([domain]).

@@ -1,7 +1,8 @@
 // Verlet neighbour list with skin, half (each pair once) and in CSR layout.
 //
 // A pair (i, j) is listed once, under the particle of lower storage index ("owner"), when the
-// centre distance is below r_i + r_j + skin. The list is valid until some particle has moved
+// centre distance is below r_i + r_j + skin, unless both are ghosts (kFlagGhost: copies of
+// other MPI ranks' particles; their pair is that rank's). The list is valid until some particle has moved
 // more than skin/2 since the build. The slots are stored in two regions: first the "near" slots
 // of every owner (pairs touching at the build), then the "far" ones (the others), each region in
 // owner order (start / far_start). So every partner lies after its owner, within about one
@@ -89,7 +90,8 @@ class NeighborList {
 
   // Builds the list for particles already sorted by cell (cell c holds storage indices
   // cell_start[c] .. cell_start[c+1]). `order` maps new storage index -> index at the previous
-  // build, and is used to carry the contact history over. `spare` are six arrays the caller
+  // build (-1: none, a particle new to this MPI rank), and is used to carry the contact history
+  // over. `spare` are six arrays the caller
   // does not need across the rebuild (the partner shares, rewritten by every force pass): the
   // new history is built in them and they get the old history's storage back, so no second
   // history is held. Returns the number of pairs.
@@ -352,10 +354,12 @@ class NeighborList {
       const int oi = order[i];
       for (int s = nv.start[i]; s < nv.start[i + 1]; ++s) {
         const int oj = order[nv.partner[s]];
-        // The pair was listed under oi, or under oj (then its history is j's side: negated).
-        int found = contact_of_pair(ov, old_near, oi, oj);
+        // The pair was listed under oi, or under oj (then its history is j's side: negated);
+        // a particle new to this rank (old index -1) brings its history itself
+        // (host/engine/rank_exchange.h).
+        int found = oi < 0 || oj < 0 ? -1 : contact_of_pair(ov, old_near, oi, oj);
         double side = 1.0;
-        if (found < 0) found = contact_of_pair(ov, old_near, oj, oi), side = -1.0;
+        if (found < 0 && oi >= 0 && oj >= 0) found = contact_of_pair(ov, old_near, oj, oi), side = -1.0;
         if (found >= 0) {
           nh.shear_x[s] = side * oh.shear_x[found]; nh.shear_y[s] = side * oh.shear_y[found];
           nh.shear_z[s] = side * oh.shear_z[found]; nh.roll_x[s] = side * oh.roll_x[found];
@@ -391,9 +395,8 @@ class NeighborList {
   static void for_each_candidate(const CellGrid& g, const int32_t* cell_start,
                                  const ParticleView& p, double skin, int i, F&& f) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
-    const int cx = clamp_cell((xi - g.lo_x) * g.inv_cell, g.nx);
-    const int cy = clamp_cell((yi - g.lo_y) * g.inv_cell, g.ny);
-    const int cz = clamp_cell((zi - g.lo_z) * g.inv_cell, g.nz);
+    const bool ghost_i = (p.flags[i] & kFlagGhost) != 0;
+    const int cx = cell_x(g, xi), cy = cell_y(g, yi), cz = cell_z(g, zi);
     for (int z = cz - 1; z <= cz + 1; ++z) {
       if (z < 0 || z >= g.nz) continue;
       for (int y = cy - 1; y <= cy + 1; ++y) {
@@ -406,7 +409,7 @@ class NeighborList {
           const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
           const double radsum = ri + p.radius[j], cut = radsum + skin;
           const double rsq = dx * dx + dy * dy + dz * dz;
-          if (rsq < cut * cut) f(j, rsq, radsum);
+          if (rsq < cut * cut && !(ghost_i && (p.flags[j] & kFlagGhost))) f(j, rsq, radsum);
         }
       }
     }

@@ -64,7 +64,7 @@ class WallList {
       for (int w = 0; w < n_walls; ++w) {
         if (!wall_within_reach(walls[w], x, p.radius[i], skin)) continue;
         int found = -1;
-        if (carry)
+        if (carry && order[i] >= 0)  // -1: new to this MPI rank
           for (int e = ol.start[order[i]]; e < ol.start[order[i] + 1]; ++e)
             if (ol.wall[e] == w) found = e;
         nl.particle[k] = i;
