@@ -12,10 +12,21 @@ MpiContext& mpi() {
   return context;
 }
 
+bool MpiContext::launched_by_mpi() {
+  const char* forced = std::getenv("ODEM_MPI_INIT");
+  if (forced && std::string(forced) == "always") return true;
+  if (forced && std::string(forced) == "never") return false;
+  // Open MPI's mpirun, PMIx (Open MPI 4 and 5, srun --mpi=pmix), PMI and PMI-2 (MPICH's and Intel
+  // MPI's Hydra, srun --mpi=pmi2).
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
 #if ODEM_HAVE_MPI
 
 void MpiContext::init(int* argc, char*** argv) {
-  if (initialized_) return;
+  if (initialized_ || !launched_by_mpi()) return;
   int provided = MPI_THREAD_SINGLE;
   MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
   initialized_ = true;

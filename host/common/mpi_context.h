@@ -4,6 +4,11 @@
 // communication layer: code that communicates calls MPI itself on world() (or node()), under
 // `#if ODEM_HAVE_MPI`.
 //
+// When MPI starts: only in a process an MPI launcher started (mpirun, mpiexec, srun), which it
+// tells by the variables a launcher sets (launched_by_mpi); a plain `odem run` stays one rank
+// without MPI_Init (a singleton MPI_Init forks Open MPI's orted: +0.5 s for every command).
+// ODEM_MPI_INIT=always starts MPI in any process, ODEM_MPI_INIT=never in none.
+//
 // Lifetime: main runs odem::MpiSession (below) right after choose_passive_waiting (which may run
 // odem again, host/common/wait_policy.h: before MPI_Init, so the re-executed process is the one
 // that joins MPI; the PID and environment stay), and the session finalizes MPI on every way out
@@ -31,8 +36,11 @@ class MpiContext {
  public:
   // MPI_Init_thread with MPI_THREAD_FUNNELED (OpenMP threads never call MPI; only the thread
   // that called init does), then the node-local communicator (MPI_Comm_split_type,
-  // MPI_COMM_TYPE_SHARED). Once per process; a second call does nothing. Nothing in the OFF build.
+  // MPI_COMM_TYPE_SHARED), in a process an MPI launcher started (above). Once per process; a
+  // second call does nothing. Nothing in the OFF build.
   void init(int* argc, char*** argv);
+  // Whether this process was started by an MPI launcher, or ODEM_MPI_INIT says to start MPI.
+  static bool launched_by_mpi();
   // Frees the node communicator and calls MPI_Finalize; does nothing if init was not called or
   // finalize was (safe to call twice).
   void finalize();

@@ -4,6 +4,8 @@
 // `odem info` has one mpi line and no rank layout, summary.json records the library and 1 rank.
 // The tests on several ranks run through mpirun: tests/run/mpi_ranks.sh (ctest -L mpi).
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 #include <unistd.h>
 
 #include <filesystem>
@@ -52,7 +54,8 @@ TEST(MpiContext, LibraryVersionIsOneLine) {
 #endif
 }
 
-// Without mpirun (a singleton in an ODEM_MPI build): one rank; a second init and finalize do
+// Without a launcher MPI does not start (no singleton MPI_Init and its orted for a plain run);
+// with ODEM_MPI_INIT=always it starts as a singleton: one rank; a second init and finalize do
 // nothing.
 TEST(MpiContext, InitAndFinalizeOnOneProcess) {
   int argc = 1;
@@ -60,6 +63,16 @@ TEST(MpiContext, InitAndFinalizeOnOneProcess) {
   char* args[] = {name, nullptr};
   char** argv = args;
   odem::MpiContext& m = odem::mpi();
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "ODEM_MPI_INIT"})
+    unsetenv(v);
+  EXPECT_FALSE(odem::MpiContext::launched_by_mpi());
+#if ODEM_HAVE_MPI
+  m.init(&argc, &argv);
+  EXPECT_FALSE(m.running());
+  EXPECT_EQ(m.size(), 1);
+#endif
+  setenv("ODEM_MPI_INIT", "always", 1);
+  EXPECT_TRUE(odem::MpiContext::launched_by_mpi());
   m.init(&argc, &argv);
   m.init(&argc, &argv);
   EXPECT_TRUE(m.running());
