@@ -77,9 +77,20 @@ void expect_same_conventions(const CheckpointData& data, const std::string& path
   }
 }
 
+// A checkpoint holds one process's device arrays: on several MPI ranks, one rank's part of the
+// run, which no load could put together again. Refused there until the rank-independent format
+// (issue 24) exists.
+void refuse_on_several_ranks(const StepPhases& run, const char* what, const std::string& path) {
+  if (!run.ranks.active()) return;
+  throw CollectiveInputError(std::string(what) + " " + path + " on " + std::to_string(run.ranks.ranks()) +
+                             " MPI ranks: checkpoints of a run shared by several ranks are not "
+                             "available yet (issue 24); run on one rank to checkpoint");
+}
+
 }  // namespace
 
 void save_checkpoint(const std::string& path, StepPhases& run, const RunHistory* history) {
+  refuse_on_several_ranks(run, "checkpoint", path);
   CheckpointData data;
   data.integers = {{"step", run.step},
                    {"particles", static_cast<int64_t>(run.cfg.particles.size())},
@@ -103,6 +114,7 @@ void save_checkpoint(const std::string& path, StepPhases& run, const RunHistory*
 }
 
 std::optional<RunHistory> load_checkpoint(const std::string& path, StepPhases& run) {
+  refuse_on_several_ranks(run, "resume from", path);
   std::vector<std::string> names, optional = optional_blob_names();
   run.for_each_state_array([&](const std::string& name, auto&) {
     (added_later(name) ? optional : names).push_back(name);

@@ -4,7 +4,7 @@
 // (SimulationConfig::single_rank) and on all ranks together; every particle's position,
 // velocity, spin, force and torque, every bond's breaking step and the run's counts must be the
 // same bits, and so must the energies (exact sums, kernels/core/exact_sum.h) and the contact
-// counts. It refuses to pass when the shared run did not share (one rank holds every particle)
+// counts; and a checkpoint of the shared run is refused (not yet available). It refuses to pass when the shared run did not share (one rank holds every particle)
 // or the scene broke no bond. Exit 0: equal; 1: differs (printed); 2: refused.
 #include <omp.h>
 
@@ -56,6 +56,18 @@ odem::SimulationConfig scene(const std::string& case_file, bool& needs_bonds) {
                   "velocity = [0.3, 0.0, -4.0]\nspin_axis = [0.0, 1.0, 0.0]\nspin_energy_ratio = 0.5");
   text = replaced(text, "tensile_strength = 1e6", "tensile_strength = 2e5");
   return odem::load_case_string(text, ".");
+}
+
+// A checkpoint of a run shared by several ranks is refused (a rank's part of the run: no load
+// could put it together; host/engine/checkpoint.cpp).
+bool checkpoint_refused(odem::Simulation& sim) {
+  try {
+    sim.save_checkpoint("/nonexistent/odem_mpi_bitwise_checkpoint.h5");
+  } catch (const odem::CollectiveInputError&) {
+    return true;
+  } catch (const std::exception&) {
+  }
+  return false;
 }
 
 // Steps in uneven calls (both ends of the fused steps, kernels/loops/force_assembly.h).
@@ -116,6 +128,7 @@ int compare(int rank, int ranks, const odem::SimulationConfig& cfg, long steps, 
     why = "energies";
   if (why.empty() && one.contact_count() != all.contact_count()) why = "contact counts";
   if (why.empty() && one.wall_contact_count() != all.wall_contact_count()) why = "wall contact counts";
+  if (why.empty() && ranks > 1 && !checkpoint_refused(all)) why = "a checkpoint on several ranks was written";
   if (!why.empty()) code = 1;
   if (code == 0 && needs_bonds && ba.broken() == 0) why = "refused: the impact broke no bond", code = 2;
   if (code == 0 && ranks > 1 && holding < 2) why = "refused: one rank held every particle", code = 2;
