@@ -181,22 +181,21 @@ void RankExchange::exchange_ghosts(ParticleArrays& particles) {
   host_recv_.resize(recv_buffer_.size());
   pack_ghosts(p, send_index_.data(), sends, send_buffer_.data());
   send_buffer_.download(host_send_.data(), host_send_.size());
-  std::vector<MPI_Request> requests;
-  for (int q = 0; q < ranks_; ++q) {
-    const int count = (recv_offset_[q + 1] - recv_offset_[q]) * kGhostValues;
-    if (count == 0) continue;
-    requests.emplace_back();
-    MPI_Irecv(host_recv_.data() + static_cast<long>(recv_offset_[q]) * kGhostValues, count,
-              MPI_DOUBLE, q, 0, comm_, &requests.back());
-  }
-  for (int q = 0; q < ranks_; ++q) {
-    const int count = (send_offset_[q + 1] - send_offset_[q]) * kGhostValues;
-    if (count == 0) continue;
-    requests.emplace_back();
-    MPI_Isend(host_send_.data() + static_cast<long>(send_offset_[q]) * kGhostValues, count,
-              MPI_DOUBLE, q, 0, comm_, &requests.back());
-  }
-  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  requests_.clear();  // kept between steps: no allocation per step
+  // Each rank's part of a buffer (offsets in particles), received or sent.
+  auto post = [&](bool send, std::vector<double>& buffer, const std::vector<int32_t>& offset) {
+    for (int q = 0; q < ranks_; ++q) {
+      const int count = (offset[q + 1] - offset[q]) * kGhostValues;
+      if (count == 0) continue;
+      double* part = buffer.data() + static_cast<long>(offset[q]) * kGhostValues;
+      requests_.emplace_back();
+      if (send) MPI_Isend(part, count, MPI_DOUBLE, q, 0, comm_, &requests_.back());
+      else MPI_Irecv(part, count, MPI_DOUBLE, q, 0, comm_, &requests_.back());
+    }
+  };
+  post(false, host_recv_, recv_offset_);
+  post(true, host_send_, send_offset_);
+  MPI_Waitall(static_cast<int>(requests_.size()), requests_.data(), MPI_STATUSES_IGNORE);
   recv_buffer_.upload(host_recv_.data(), host_recv_.size());
   unpack_ghosts(p, recv_index_.data(), recvs, recv_buffer_.data());
   halo_bytes_ += static_cast<double>(host_send_.size() * sizeof(double));

@@ -103,6 +103,7 @@ class RankExchange {
   int rank_ = 0, ranks_ = 1;
 #if ODEM_HAVE_MPI
   MPI_Comm comm_ = MPI_COMM_NULL;
+  std::vector<MPI_Request> requests_;  // the ghost exchange's, reused every step
 #endif
   CellGrid lattice_{};       // the whole domain's cells
   CellBox whole_;            // lattice_ as a box

@@ -4,7 +4,8 @@
 // (SimulationConfig::single_rank) and on all ranks together; every particle's position,
 // velocity, spin, force and torque, every bond's breaking step and the run's counts must be the
 // same bits, and so must the energies (exact sums, kernels/core/exact_sum.h) and the contact
-// counts; and a checkpoint of the shared run is refused (not yet available). It refuses to pass when the shared run did not share (one rank holds every particle)
+// counts; and a checkpoint of the shared run, and particle removal on several ranks, are
+// refused (not yet available). It refuses to pass when the shared run did not share (one rank holds every particle)
 // or the scene broke no bond. Exit 0: equal; 1: differs (printed); 2: refused.
 #include <omp.h>
 
@@ -70,6 +71,19 @@ bool checkpoint_refused(odem::Simulation& sim) {
   return false;
 }
 
+// simulation.outside_domain = "delete" on several ranks is refused alike on every rank (not yet
+// available: host/engine/rank_exchange.cpp).
+bool removal_refused(const odem::SimulationConfig& cfg) {
+  odem::SimulationConfig c = cfg;
+  c.outside_domain = odem::OutsideDomain::remove;
+  try {
+    odem::Simulation sim(c);
+  } catch (const odem::CollectiveInputError&) {
+    return true;
+  }
+  return false;
+}
+
 // Steps in uneven calls (both ends of the fused steps, kernels/loops/force_assembly.h).
 void advance(odem::Simulation& sim, long steps) {
   const long first[] = {1, 499, 700};
@@ -129,6 +143,7 @@ int compare(int rank, int ranks, const odem::SimulationConfig& cfg, long steps, 
   if (why.empty() && one.contact_count() != all.contact_count()) why = "contact counts";
   if (why.empty() && one.wall_contact_count() != all.wall_contact_count()) why = "wall contact counts";
   if (why.empty() && ranks > 1 && !checkpoint_refused(all)) why = "a checkpoint on several ranks was written";
+  if (why.empty() && ranks > 1 && !removal_refused(cfg)) why = "outside_domain = \"delete\" on several ranks ran";
   if (!why.empty()) code = 1;
   if (code == 0 && needs_bonds && ba.broken() == 0) why = "refused: the impact broke no bond", code = 2;
   if (code == 0 && ranks > 1 && holding < 2) why = "refused: one rank held every particle", code = 2;

@@ -17,18 +17,14 @@
 #include "host/run/build_info.h"
 #include "host/run/rank_guard.h"
 #include "tests/odem_process.h"
+#include "tests/scratch_dir.h"
 #include "tests/small_case.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string scratch(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("odem_mpi_" + tag + "_" + std::to_string(getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string scratch(const std::string& tag) { return odem::test::scratch_dir("mpi", tag); }
 
 TEST(MpiContext, WithoutInitIsOneRank) {
   const odem::MpiContext& m = odem::mpi();

@@ -11,18 +11,14 @@
 #include <string>
 
 #include "tests/odem_process.h"
+#include "tests/scratch_dir.h"
 #include "tests/small_case.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string scratch(const std::string& tag) {
-  const fs::path d = fs::temp_directory_path() / ("odem_wait_" + tag + "_" + std::to_string(getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string scratch(const std::string& tag) { return odem::test::scratch_dir("wait", tag); }
 
 TEST(WaitPolicy, OdemInfoSaysWhichPolicyAndWhoChoseIt) {
   const std::string dir = scratch("info");
