@@ -17,6 +17,14 @@ set(ODEM_OFFLOAD "none" CACHE STRING "Kernel execution: none | host-device | nvp
 set_property(CACHE ODEM_OFFLOAD PROPERTY STRINGS none host-device nvptx)
 set(ODEM_CUDA_ARCH "sm_90" CACHE STRING "GPU architecture for ODEM_OFFLOAD=nvptx (clang)")
 option(ODEM_NATIVE "Tune the CPU build for this machine (-march=native)" ON)
+# ODEM_NATIVE=OFF builds for every CPU of the ODEM_ARCH level (a -march value): x86-64 is the
+# baseline every x86-64 CPU runs (the default there), x86-64-v2 adds SSE4.2, x86-64-v3 AVX2 and
+# FMA; empty leaves the compiler's default. tests/run/test_unit_install.cpp checks the binary.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(ODEM_ARCH_DEFAULT x86-64)
+endif()
+set(ODEM_ARCH "${ODEM_ARCH_DEFAULT}" CACHE STRING
+    "-march of the CPU build with ODEM_NATIVE=OFF (x86-64, x86-64-v2, x86-64-v3; empty: default)")
 option(ODEM_TESTS "Build the tests" ON)
 option(ODEM_PERF "Build the kernel micro-benchmarks perf/odem_micro (needs libbenchmark-dev)" OFF)
 # Sanitizers (preset `asan`: address,undefined on the CPU build); undefined behaviour is fatal, so
@@ -70,7 +78,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT ODEM_OFFLOAD STREQUAL "nvptx")
 endif()
 if(ODEM_OFFLOAD STREQUAL "none")
   if(ODEM_NATIVE)
-    list(APPEND ODEM_CPU_FLAGS -march=native)
+    set(ODEM_MARCH native)
+  else()
+    set(ODEM_MARCH "${ODEM_ARCH}")
+  endif()
+  if(ODEM_MARCH)
+    list(APPEND ODEM_CPU_FLAGS -march=${ODEM_MARCH})
   endif()
   # -fno-math-errno: std::sqrt need not set errno, so loops with square roots vectorise (the
   # pair kernel's batch loop, kernels/loops/pair_forces.h); the results are unchanged.
@@ -130,14 +143,19 @@ if(NOT ODEM_OFFLOAD STREQUAL "none")
   message(STATUS "odem: offload plugin ${ODEM_OFFLOAD_PLUGIN_PREFIX}* from ${ODEM_OFFLOAD_RUNTIME_DIR}")
 endif()
 
-# Options of all code, and those of device code on top (see ODEM_CPU_FLAGS above).
+# Options of all code, and those of device code on top (see ODEM_CPU_FLAGS above). The first are
+# exported with the library (odem::options, "The package" below), less the optimisation level and
+# the warnings, which stay the consumer's choice.
+include(GNUInstallDirs)
 add_library(odem_options INTERFACE)
 target_compile_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_CPU_FLAGS}
-                       $<$<CONFIG:Release>:-O3> -Wall -Wextra)
+                       $<BUILD_INTERFACE:$<$<CONFIG:Release>:-O3>> $<BUILD_INTERFACE:-Wall>
+                       $<BUILD_INTERFACE:-Wextra>)
 target_link_options(odem_options INTERFACE ${OpenMP_CXX_FLAGS} ${ODEM_CPU_FLAGS}
                     ${ODEM_DEVICE_FLAGS} ${ODEM_OFFLOAD_LINK_FLAGS})
 target_link_libraries(odem_options INTERFACE OpenMP::OpenMP_CXX)
-target_include_directories(odem_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(odem_options INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/odem>)
 target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_NAME="${ODEM_OFFLOAD}"
                            ODEM_VERSION="${PROJECT_VERSION}")
 if(ODEM_MPI)
@@ -206,13 +224,31 @@ target_sources(odem_core INTERFACE
   $<TARGET_OBJECTS:odem_common> $<TARGET_OBJECTS:odem_engine> $<TARGET_OBJECTS:odem_io>
   $<TARGET_OBJECTS:odem_scene> $<TARGET_OBJECTS:odem_analysis> $<TARGET_OBJECTS:odem_run>)
 
+# The CPU build's engine as one static library, libodem.a (odem::odem in the installed package),
+# archived from the same objects: nothing is compiled twice, and odem links it. Its interface
+# names every dependency itself (an object library cannot be exported). The offload builds make
+# no library and link the objects: from an archive, clang-16's offload linker takes no device
+# code, and the linker would leave out offload_dlopen.cpp, which nothing calls by name.
 add_executable(odem host/cli/main.cpp)
-target_link_libraries(odem PRIVATE odem_core CLI11::CLI11)
+if(ODEM_OFFLOAD STREQUAL "none")
+  add_library(odem_library STATIC
+    $<TARGET_OBJECTS:odem_common> $<TARGET_OBJECTS:odem_engine> $<TARGET_OBJECTS:odem_io>
+    $<TARGET_OBJECTS:odem_scene> $<TARGET_OBJECTS:odem_analysis> $<TARGET_OBJECTS:odem_run>)
+  set_target_properties(odem_library PROPERTIES OUTPUT_NAME odem EXPORT_NAME odem
+                        LINKER_LANGUAGE CXX)
+  target_link_libraries(odem_library PUBLIC odem_options Eigen3::Eigen HDF5::HDF5
+                        nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+  if(ODEM_MPI)
+    target_link_libraries(odem_library PUBLIC MPI::MPI_CXX)
+  endif()
+  target_link_libraries(odem PRIVATE odem_library CLI11::CLI11)
+else()
+  target_link_libraries(odem PRIVATE odem_core CLI11::CLI11)
+endif()
 
 # The Python tools, found beside the binary (host/common/install_paths.h): copied into the build
 # folder as they are installed, <dir>/share/odem/python beside <dir>/odem; installed with
 # `cmake --install BUILD --prefix P` as P/bin/odem, P/share/odem/python, P/share/odem/cases.
-include(GNUInstallDirs)
 file(GLOB ODEM_PYTHON_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/python/*.py)
 foreach(tool IN LISTS ODEM_PYTHON_TOOLS)
   get_filename_component(tool_name ${tool} NAME)
@@ -225,6 +261,32 @@ install(TARGETS odem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${ODEM_PYTHON_TOOLS} DESTINATION ${CMAKE_INSTALL_DATADIR}/odem/python)
 install(DIRECTORY cases/ DESTINATION ${CMAKE_INSTALL_DATADIR}/odem/cases
         PATTERN "out" EXCLUDE PATTERN "cache" EXCLUDE PATTERN "runs" EXCLUDE)
+
+# The package of the CPU build: `find_package(odem)` and `target_link_libraries(app PRIVATE
+# odem::odem)` in another project (tests/run/test_unit_install.cpp builds one against a moved
+# prefix). It installs libodem.a, the headers under include/odem in their kernels/..., host/...
+# layout, and lib/cmake/odem: odemConfig.cmake (finds the dependencies again,
+# cmake/odemConfig.cmake.in), its version file and the exported targets, whose paths are
+# relative to the prefix.
+if(ODEM_OFFLOAD STREQUAL "none")
+  install(TARGETS odem_library odem_options EXPORT odemTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  set_target_properties(odem_options PROPERTIES EXPORT_NAME options)
+  install(DIRECTORY kernels DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/odem
+          FILES_MATCHING PATTERN "*.h")
+  install(DIRECTORY host DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/odem FILES_MATCHING PATTERN "*.h"
+          PATTERN "python" EXCLUDE PATTERN "cli" EXCLUDE)
+  set(ODEM_PACKAGE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/odem)
+  install(EXPORT odemTargets NAMESPACE odem:: DESTINATION ${ODEM_PACKAGE_DIR})
+  include(CMakePackageConfigHelpers)
+  configure_package_config_file(cmake/odemConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/odemConfig.cmake INSTALL_DESTINATION ${ODEM_PACKAGE_DIR})
+  # 0.x: a minor version may break the interface.
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/odemConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/odemConfig.cmake
+          ${CMAKE_CURRENT_BINARY_DIR}/odemConfigVersion.cmake DESTINATION ${ODEM_PACKAGE_DIR})
+endif()
 
 # Tests and benchmarks call kernels and the engine directly: device code, with the source folder
 # for their data.
