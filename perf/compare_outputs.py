@@ -1,7 +1,9 @@
 """Compares two run folders bitwise (perf/compare_outputs.sh); exits 1 naming the first
 differences. Compared: every snapshot_*.h5 (each dataset and attribute, exactly), timeseries.csv
 and the crater/ files (byte for byte), summary.json without what depends on the machine or the
-moment (timings, speeds, memory, versions, dates, paths, the device), and the exit (failure.json)."""
+moment (timings, speeds, memory, versions, dates, paths, the device, the MPI layout), and the exit
+(failure.json). Usage: compare_outputs.py DIR_A DIR_B [--resumed] (B resumed from a checkpoint:
+its own process's step counts are not compared)."""
 import glob
 import json
 import os
@@ -14,7 +16,13 @@ import numpy as np
 # machine, the build, the moment.
 VOLATILE = ("seconds", "per_second", "time_s", "wall", "cpu", "speed", "rate", "bytes", "memory",
             "version", "date", "host", "device", "execution", "offload", "compiler", "threads",
-            "command", "out", "dir", "path", "file", "segments", "eta")
+            "command", "out", "dir", "path", "file", "segments", "eta", "mpi")
+# counts of each rank's storage, summed over the ranks: a pair across two ranks' boxes is held by
+# both (host/run/run_summary.cpp), so they are compared only between runs on as many ranks.
+STORAGE_COUNTS = ("neighbour_pairs", "direct_partner_sums", "contact_pool_growths")
+# what a resumed run's summary says of its own process (--resumed: a resumed run against an
+# uninterrupted one)
+RESUMED = ("resumed_from_step", "steps_this_process")
 
 
 def volatile(key):
@@ -56,7 +64,7 @@ def compare_h5(a, b, problems):
             problems.append(f"{os.path.basename(a)}: {k} differs{detail}")
 
 
-def main(a_dir, b_dir):
+def main(a_dir, b_dir, resumed=False):
     problems = []
     names_a = sorted(os.path.relpath(p, a_dir) for p in glob.glob(f"{a_dir}/**/*", recursive=True)
                      if os.path.isfile(p))
@@ -76,7 +84,16 @@ def main(a_dir, b_dir):
         if n.endswith(".h5"):
             compare_h5(a, b, problems)
         elif n.endswith(".json"):
-            sa, sb = strip(json.load(open(a))), strip(json.load(open(b)))
+            ja, jb = json.load(open(a)), json.load(open(b))
+            sa, sb = strip(ja), strip(jb)
+            if isinstance(sa, dict) and ja.get("mpi_ranks", 1) != jb.get("mpi_ranks", 1):
+                for s in (sa, sb):
+                    for k in STORAGE_COUNTS:
+                        s.get("counts", {}).pop(k, None)
+            if isinstance(sa, dict) and resumed:
+                for s in (sa, sb):
+                    for k in RESUMED:
+                        s.pop(k, None)
             if isinstance(sa, dict) and isinstance(sb, dict):
                 added = sorted(set(sa) ^ set(sb))
                 if added:  # keys of a newer summary format: reported, not compared
@@ -97,4 +114,4 @@ def main(a_dir, b_dir):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    sys.exit(main(sys.argv[1], sys.argv[2], "--resumed" in sys.argv[3:]))

@@ -66,10 +66,17 @@ add_test(NAME Layout.SourceTreeFollowsTheDependencyRuleAndTheLengthLimits
 set_tests_properties(Layout.SourceTreeFollowsTheDependencyRuleAndTheLengthLimits PROPERTIES LABELS unit)
 
 # odem under mpirun (ODEM_MPI builds; label `mpi`; tests/run/mpi_ranks.sh): `odem info` on 3 ranks
-# (the layout from rank 0 only), `odem run` / `odem analyse` on 2 ranks refused with exit code 2
-# and one message, a run on 1 rank. Open MPI needs --oversubscribe for more ranks than cores,
+# (the layout from rank 0 only), `odem run` of a breaking impact on 1, 2 and 3 ranks bitwise
+# equal, a guard on 2 ranks, two ranks on different inputs refused, checkpoints resumed on other
+# rank counts, SIGTERM on 2 ranks, a run on 1 rank. Open MPI needs --oversubscribe for more ranks than cores,
 # and, as root, the two OMPI_ALLOW_RUN_AS_ROOT variables (harmless otherwise).
-if(ODEM_MPI)
+# The build without MPI is tested under mpirun too, where there is one (Open MPI's, the
+# `off_build` mode: it refuses).
+if(NOT ODEM_MPI)
+  find_program(MPIEXEC_EXECUTABLE mpirun)
+  set(MPIEXEC_NUMPROC_FLAG -np)
+endif()
+if(MPIEXEC_EXECUTABLE)
   set(mpiexec_flags ${MPIEXEC_PREFLAGS})
   execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE mpiexec_version
                   ERROR_VARIABLE mpiexec_version)
@@ -85,18 +92,40 @@ if(ODEM_MPI)
     set_tests_properties(mpi_${name} PROPERTIES LABELS mpi TIMEOUT 300 PROCESSORS 2 ENVIRONMENT
       "${test_environment};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
   endfunction()
+endif()
+if(MPIEXEC_EXECUTABLE AND NOT ODEM_MPI)
+  odem_mpi_test(off_build_refused off_build)
+endif()
+if(ODEM_MPI)
   odem_mpi_test(info_ranks info)
-  odem_mpi_test(run_refused refused)
+  odem_mpi_test(run_bitwise run)
+  odem_mpi_test(guard_on_ranks guard)
+  odem_mpi_test(mismatched_inputs mismatch)
+  odem_mpi_test(resume_across_ranks resume)
+  odem_mpi_test(signal_on_ranks signal)
   odem_mpi_test(one_rank_run one_rank)
-  # A run shared by 1, 2 and 3 ranks is bitwise the run on one (tests/mpi/mpi_bitwise.cpp).
+  # A run shared by 1, 2 and 3 ranks is bitwise the run on one (tests/mpi/mpi_bitwise.cpp), and
+  # so are its checkpoints resumed on other rank counts: each test resumes 1 -> R, R -> R and
+  # R -> 1 itself; the 2-rank test's checkpoints (--save) resume on 3 ranks, the 3-rank test's on
+  # 2 (mpi_bitwise_3_to_2_ranks), through the fixtures.
   add_executable(mpi_bitwise mpi/mpi_bitwise.cpp)
   target_link_libraries(mpi_bitwise PRIVATE odem_device_code)
   target_include_directories(mpi_bitwise PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  foreach(ranks 1 2 3)
-    add_test(NAME mpi_bitwise_${ranks}_ranks
+  function(odem_mpi_bitwise name ranks)
+    add_test(NAME mpi_bitwise_${name}
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} ${mpiexec_flags}
-                     $<TARGET_FILE:mpi_bitwise> --steps 1000)
-    set_tests_properties(mpi_bitwise_${ranks}_ranks PROPERTIES LABELS mpi TIMEOUT 900 PROCESSORS 2
+                     $<TARGET_FILE:mpi_bitwise> --steps 1000 ${ARGN})
+    set_tests_properties(mpi_bitwise_${name} PROPERTIES LABELS mpi TIMEOUT 900 PROCESSORS 2
       ENVIRONMENT "${test_environment};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
-  endforeach()
+  endfunction()
+  set(mpi_checkpoints ${CMAKE_CURRENT_BINARY_DIR}/mpi_bitwise_checkpoints)
+  file(MAKE_DIRECTORY ${mpi_checkpoints})
+  odem_mpi_bitwise(1_ranks 1)
+  odem_mpi_bitwise(2_ranks 2 --save ${mpi_checkpoints}/ranks_2)
+  odem_mpi_bitwise(3_ranks 3 --save ${mpi_checkpoints}/ranks_3 --resume ${mpi_checkpoints}/ranks_2)
+  odem_mpi_bitwise(3_to_2_ranks 2 --resume ${mpi_checkpoints}/ranks_3)
+  set_tests_properties(mpi_bitwise_2_ranks PROPERTIES FIXTURES_SETUP mpi_checkpoints_2)
+  set_tests_properties(mpi_bitwise_3_ranks PROPERTIES FIXTURES_REQUIRED mpi_checkpoints_2
+                       FIXTURES_SETUP mpi_checkpoints_3)
+  set_tests_properties(mpi_bitwise_3_to_2_ranks PROPERTIES FIXTURES_REQUIRED mpi_checkpoints_3)
 endif()

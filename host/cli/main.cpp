@@ -13,8 +13,10 @@
 // (host/common/wait_policy.h); OMP_WAIT_POLICY=active keeps the threads spinning.
 // Under mpirun (an ODEM_MPI build) every rank runs main: MPI is initialised after that
 // re-execution and finalized on every way out (host/common/mpi_context.h). `odem info` prints the
-// rank layout from rank 0; `odem run` and `odem analyse` on more than one rank stop with exit
-// code 2 (host/run/rank_guard.h); messages about the command line come from rank 0 only.
+// rank layout from rank 0; `odem run` shares the case between the ranks (host/run/run_driver.h:
+// rank 0 writes), `odem analyse` runs on rank 0. Errors every rank meets alike (the command
+// line, the case, a guard, a signal) are printed by rank 0 only; an odem built without MPI
+// refuses to run under a launcher's several ranks (host/run/rank_guard.h).
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -25,6 +27,7 @@
 #include "host/common/mpi_context.h"
 #include "host/common/wait_policy.h"
 #include "host/engine/device_info.h"
+#include "host/engine/simulation.h"
 #include "host/run/bed_preparation.h"
 #include "host/run/build_info.h"
 #include "host/run/rank_guard.h"
@@ -34,8 +37,9 @@
 namespace {
 
 const char* kExitCodes =
-    "Exit codes: 0 done, 1 internal error, 2 bad input (also odem run on more MPI ranks than\n"
-    "one), 3 a run guard stopped the run, 4 output failed, 5 an offload build found no device,\n"
+    "Exit codes: 0 done, 1 internal error, 2 bad input (also more MPI ranks than the domain's\n"
+    "cells allow, or an odem built without MPI on several ranks), 3 a run guard stopped the\n"
+    "run, 4 output failed, 5 an offload build found no device,\n"
     "130 interrupted (a checkpoint was written; continue with --resume). Case keys:\n"
     "cases/README.md.";
 
@@ -62,10 +66,18 @@ void add_case_options(CLI::App& app, CaseArguments& a) {
   app.add_flag("--quiet", a.quiet, "nothing on stderr but errors (log.txt is written still)");
 }
 
+// Every rank reads the case: an error in it is the same on every rank (rank 0 says it).
 odem::SimulationConfig load_case(const CaseArguments& a) {
-  odem::SimulationConfig config = odem::load_case_file(a.case_path, a.overrides, odem::prepare_bed);
-  if (!a.out_dir.empty()) config.output.dir = a.out_dir;
-  return config;
+  try {
+    odem::SimulationConfig config =
+        odem::load_case_file(a.case_path, a.overrides, odem::prepare_bed);
+    if (!a.out_dir.empty()) config.output.dir = a.out_dir;
+    return config;
+  } catch (const odem::CollectiveInputError&) {
+    throw;
+  } catch (const odem::InputError& e) {
+    throw odem::CollectiveInputError(e.what());
+  }
 }
 
 int run_command(const CaseArguments& a, const std::string& command_line) {
@@ -73,6 +85,7 @@ int run_command(const CaseArguments& a, const std::string& command_line) {
   if (!a.device.empty()) odem::choose_execution_device(a.device, "--device");
   odem::verify_execution_device(a.quiet);
   odem::SimulationConfig config = load_case(a);
+  odem::check_same_inputs(config, command_line.substr(command_line.find(' ') + 1));
   if (a.strict) config.strict = true;
   odem::RunOptions options;
   options.quiet = a.quiet;
@@ -86,7 +99,9 @@ int run_command(const CaseArguments& a, const std::string& command_line) {
 // case's [analysis] as it is now (e.g. after changing analysis.bottom_height).
 int analyse_command(const CaseArguments& a) {
   odem::check_rank_count("odem analyse");
-  odem::analyse_run(load_case(a), a.quiet);
+  const odem::SimulationConfig config = load_case(a);
+  if (odem::mpi().is_root()) odem::analyse_run(config, a.quiet);  // a few files: one rank
+  odem::mpi().barrier();
   return 0;
 }
 
@@ -155,6 +170,13 @@ int fail(int code, const char* kind, const char* what) {
   return code;
 }
 
+// An error that every rank meets at the same point (a guard, a signal: decided over all ranks):
+// rank 0 prints it, every rank returns the code and MPI is finalized.
+int fail_together(int code, const char* kind, const char* what) {
+  if (odem::mpi().is_root()) std::fprintf(stderr, "odem: %s%s\n", kind, what);
+  return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -163,14 +185,16 @@ int main(int argc, char** argv) {
   try {
     return dispatch(argc, argv);
   } catch (const odem::CollectiveInputError& e) {  // every rank alike: rank 0 says it
-    if (odem::mpi().is_root()) std::fprintf(stderr, "odem: error: %s\n", e.what());
-    return 2;
+    if (odem::MpiContext::launcher_rank() > 0) return 2;  // a process of an MPI-less odem
+    return fail_together(2, "error: ", e.what());
   } catch (const odem::InputError& e) {
     return fail(2, "error: ", e.what());
+  } catch (const odem::GuardError& e) {
+    return fail_together(3, "run stopped: ", e.what());
   } catch (const odem::RunError& e) {
     return fail(3, "run stopped: ", e.what());
   } catch (const odem::Interrupted& e) {
-    return fail(130, "", e.what());
+    return fail_together(130, "", e.what());
   } catch (const odem::DeviceUnavailable& e) {
     return fail(5, "", e.what());
   } catch (const odem::OutputError& e) {

@@ -1,11 +1,16 @@
-// The checkpoint file of a run: attributes "format" = "odem-checkpoint", "version" = 1, the
-// integers as int64 attributes on "/" and the byte arrays (the engine's raw device arrays,
-// host/engine/device_state.h, saved by host/engine/checkpoint.h) as uint8 datasets in "/state".
+// The checkpoint file of a run: attributes "format" = "odem-checkpoint", "version", the
+// integers as int64 attributes on "/" and the byte arrays as uint8 datasets in "/state". What
+// the arrays hold is the engine's (host/engine/checkpoint.h): version 2, the state of the run by
+// global ids, whatever the MPI rank count (host/engine/checkpoint_state.h); version 1, one
+// process's raw device arrays (host/engine/checkpoint_legacy.h).
 #pragma once
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
+
+#include "host/common/errors.h"
 
 namespace odem {
 
@@ -15,7 +20,12 @@ struct CheckpointData {
   std::map<std::string, int64_t> integers;
   std::map<std::string, std::vector<uint8_t>> blobs;
 };
+// The version a file is written with (kCheckpointVersion) and the oldest one read.
+constexpr int32_t kCheckpointVersion = 2, kOldestCheckpointVersion = 1;
 void write_checkpoint_file(const std::string& path, const CheckpointData& data);
+// The version of the checkpoint at `path`; InputError for a file that is no checkpoint or has a
+// version this odem does not read.
+int32_t read_checkpoint_version(const std::string& path);
 // Reads the named attributes and blobs; a missing one, a wrong format or version: InputError.
 // Optional blobs (added to the format later) are read where present and left out of `blobs`
 // otherwise.
@@ -23,5 +33,36 @@ CheckpointData read_checkpoint_file(const std::string& path,
                                     const std::vector<std::string>& integer_names,
                                     const std::vector<std::string>& blob_names,
                                     const std::vector<std::string>& optional_blob_names = {});
+
+// Host values as a checkpoint blob (their raw bytes).
+template <class T>
+std::vector<uint8_t> blob_of(const std::vector<T>& values) {
+  std::vector<uint8_t> blob(values.size() * sizeof(T));
+  if (!blob.empty()) std::memcpy(blob.data(), values.data(), blob.size());
+  return blob;
+}
+
+// A checkpoint blob as host values; InputError naming the file and the array when its length
+// is no whole number of values.
+template <class T>
+std::vector<T> values_of(const std::vector<uint8_t>& blob, const std::string& name,
+                         const std::string& path) {
+  if (blob.size() % sizeof(T) != 0)
+    throw InputError("checkpoint " + path + ": array '" + name + "' has a broken length");
+  std::vector<T> values(blob.size() / sizeof(T));
+  if (!blob.empty()) std::memcpy(values.data(), blob.data(), blob.size());
+  return values;
+}
+
+// The blob `name` of `data` as exactly `count` values of T (InputError otherwise).
+template <class T>
+std::vector<T> values_of(const CheckpointData& data, const std::string& name,
+                         const std::string& path, std::size_t count) {
+  std::vector<T> values = values_of<T>(data.blobs.at(name), name, path);
+  if (values.size() != count)
+    throw InputError("checkpoint " + path + ": array '" + name + "' has " +
+                     std::to_string(values.size()) + " values, expected " + std::to_string(count));
+  return values;
+}
 
 }  // namespace odem

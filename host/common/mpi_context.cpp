@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
 #include <string>
 
 namespace odem {
@@ -22,6 +23,18 @@ bool MpiContext::launched_by_mpi() {
     if (std::getenv(v)) return true;
   return false;
 }
+
+namespace {
+// The first of the variables that is set, as a number; -1 if none is.
+int first_number(std::initializer_list<const char*> names) {
+  for (const char* name : names)
+    if (const char* v = std::getenv(name)) return std::atoi(v);
+  return -1;
+}
+}  // namespace
+
+int MpiContext::launcher_rank() { return first_number({"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"}); }
+int MpiContext::launcher_size() { return first_number({"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}); }
 
 #if ODEM_HAVE_MPI
 
@@ -65,6 +78,31 @@ std::string MpiContext::library_version() {
   return s;
 }
 
+void MpiContext::barrier() const {
+  if (running()) MPI_Barrier(MPI_COMM_WORLD);
+}
+
+void MpiContext::max(long* values, int n) const {
+  if (running() && size_ > 1) MPI_Allreduce(MPI_IN_PLACE, values, n, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
+}
+
+std::vector<std::string> MpiContext::gather(const std::string& text) const {
+  if (!running() || size_ == 1) return {text};
+  int length = static_cast<int>(text.size());
+  std::vector<int> lengths(is_root() ? size_ : 0), offsets(is_root() ? size_ : 0);
+  MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::string all;
+  if (is_root()) {
+    for (int r = 1; r < size_; ++r) offsets[r] = offsets[r - 1] + lengths[r - 1];
+    all.resize(static_cast<std::size_t>(offsets.back() + lengths.back()));
+  }
+  MPI_Gatherv(text.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR,
+              0, MPI_COMM_WORLD);
+  std::vector<std::string> texts;
+  for (int r = 0; is_root() && r < size_; ++r) texts.push_back(all.substr(offsets[r], lengths[r]));
+  return texts;
+}
+
 #else  // the OFF build: one rank
 
 void MpiContext::init(int*, char***) { initialized_ = true; }
@@ -80,6 +118,9 @@ void MpiContext::abort_all(int code) {
 }
 
 std::string MpiContext::library_version() { return "none (built with ODEM_MPI=OFF)"; }
+void MpiContext::barrier() const {}
+void MpiContext::max(long*, int) const {}
+std::vector<std::string> MpiContext::gather(const std::string& text) const { return {text}; }
 
 #endif
 

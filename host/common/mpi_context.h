@@ -1,8 +1,9 @@
 // This process's place among the MPI ranks of a run (issue 24), the same interface whether MPI is
 // built in (ODEM_MPI=ON, ODEM_HAVE_MPI=1) or not: the OFF build, and an ON build whose main has
 // not called init (the tests, the tools), are one rank (rank 0 of 1). A thin wrapper, not a
-// communication layer: code that communicates calls MPI itself on world() (or node()), under
-// `#if ODEM_HAVE_MPI`.
+// communication layer: the engine communicates through MPI itself on world() (or node()), under
+// `#if ODEM_HAVE_MPI`; the few collective calls of the run driver (host/run: agree on a
+// decision, wait for rank 0's files, gather a report) are here, so that it needs no `#if`.
 //
 // When MPI starts: only in a process an MPI launcher started (mpirun, mpiexec, srun), which it
 // tells by the variables a launcher sets (launched_by_mpi); a plain `odem run` stays one rank
@@ -25,6 +26,7 @@
 // rank waiting either: mpirun then ends the whole job.
 #pragma once
 #include <string>
+#include <vector>
 
 #if ODEM_HAVE_MPI
 #include <mpi.h>
@@ -41,6 +43,11 @@ class MpiContext {
   void init(int* argc, char*** argv);
   // Whether this process was started by an MPI launcher, or ODEM_MPI_INIT says to start MPI.
   static bool launched_by_mpi();
+  // This process's rank and the job's size as the launcher's variables say (OMPI_COMM_WORLD_*,
+  // PMIX_RANK, PMI_RANK / PMI_SIZE), -1 where none says: what an odem built without MPI knows
+  // of a job it was started in.
+  static int launcher_rank();
+  static int launcher_size();
   // Frees the node communicator and calls MPI_Finalize; does nothing if init was not called or
   // finalize was (safe to call twice).
   void finalize();
@@ -60,6 +67,14 @@ class MpiContext {
   // OpenMPI, ident: 4.1.4, repo rev: v4.1.4, May 26, 2022"); callable before init.
   // "none (built with ODEM_MPI=OFF)" in the OFF build.
   static std::string library_version();
+
+  // Collective calls over world(), each a no-op on one rank (every rank must call them, in the
+  // same order). barrier: waits for every rank (e.g. for rank 0's files). max: element by element,
+  // in place (a decision any rank may take: a signal caught; or rank 0's alone, the others
+  // passing 0). gather: each rank's text, on rank 0 in rank order (empty elsewhere).
+  void barrier() const;
+  void max(long* values, int n) const;
+  std::vector<std::string> gather(const std::string& text) const;
 
 #if ODEM_HAVE_MPI
   MPI_Comm world() const { return MPI_COMM_WORLD; }

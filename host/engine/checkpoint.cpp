@@ -1,24 +1,15 @@
 // Checkpoints in the current format (checkpoint.h); the earlier formats: checkpoint_legacy.cpp.
 #include "host/engine/checkpoint.h"
 
-#include <cstring>
-#include <type_traits>
 #include <vector>
 
 #include "host/common/checkpoint_file.h"
 #include "host/common/errors.h"
 #include "host/engine/checkpoint_legacy.h"
+#include "host/engine/checkpoint_state.h"
 
 namespace odem {
 namespace {
-
-// Host values as a checkpoint blob (raw bytes, like the device arrays).
-template <class T>
-std::vector<uint8_t> blob_of(const std::vector<T>& values) {
-  std::vector<uint8_t> blob(values.size() * sizeof(T));
-  if (!blob.empty()) std::memcpy(blob.data(), values.data(), blob.size());
-  return blob;
-}
 
 const std::vector<std::string> kIntegers = {"step", "particles", "bonds", "walls", "rebuilds",
                                             "broken_bonds"};
@@ -34,19 +25,6 @@ void expect_same_case(const CheckpointData& data, const std::string& path, Devic
   expect("particles", static_cast<int64_t>(s.cfg.particles.size()));
   expect("bonds", s.bonds.size());
   expect("walls", static_cast<int64_t>(s.walls.size()));
-}
-
-// Every state array the checkpoint holds, uploaded with the size it has there.
-void upload_state_arrays(const CheckpointData& data, const std::string& path, DeviceState& s) {
-  s.for_each_state_array([&](const std::string& name, auto& array) {
-    using T = std::remove_reference_t<decltype(*array.data())>;
-    if (!data.blobs.count(name)) return;  // an array that the earlier formats lack
-    const std::vector<uint8_t>& blob = data.blobs.at(name);
-    if (blob.size() % sizeof(T) != 0)
-      throw InputError("checkpoint " + path + ": array '" + name + "' has a broken length");
-    array.resize(blob.size() / sizeof(T));
-    array.upload(reinterpret_cast<const T*>(blob.data()), array.size());
-  });
 }
 
 // The contact conventions of a case as a checkpoint stores them ([contact] history_update and
@@ -77,20 +55,47 @@ void expect_same_conventions(const CheckpointData& data, const std::string& path
   }
 }
 
-// A checkpoint holds one process's device arrays: on several MPI ranks, one rank's part of the
-// run, which no load could put together again. Refused there until the rank-independent format
-// (issue 24) exists.
-void refuse_on_several_ranks(const StepPhases& run, const char* what, const std::string& path) {
+// A version-1 checkpoint holds one process's device arrays: it resumes on one rank only.
+void refuse_on_several_ranks(const StepPhases& run, const std::string& path) {
   if (!run.ranks.active()) return;
-  throw CollectiveInputError(std::string(what) + " " + path + " on " + std::to_string(run.ranks.ranks()) +
-                             " MPI ranks: checkpoints of a run shared by several ranks are not "
-                             "available yet (issue 24); run on one rank to checkpoint");
+  throw CollectiveInputError("checkpoint " + path + " is of format version 1 (one process's device "
+                             "arrays, written by an earlier odem): resume it on one MPI rank, "
+                             "whose next checkpoint any rank count can resume");
+}
+
+// Reads the checkpoint at `path` into `run` (see load_checkpoint).
+std::optional<RunHistory> load(const std::string& path, StepPhases& run) {
+  const int32_t version = read_checkpoint_version(path);
+  if (version == 1) refuse_on_several_ranks(run, path);
+  std::vector<std::string> names, optional = {"run.history"};
+  if (version == 1) {
+    names = version1_blob_names(run, optional);
+  } else {
+    names = checkpoint_state_names();
+    for (const char* name : {"guards.energy", "guards.removed", "counters.pool_growths", "contact.conventions"})
+      names.push_back(name);
+  }
+  const CheckpointData data = read_checkpoint_file(path, kIntegers, names, optional);
+  expect_same_case(data, path, run);
+  expect_same_conventions(data, path, run.cfg);
+  if (version == 1) restore_version1_arrays(data, path, run);
+  else restore_checkpoint_state(data, path, run);
+  const std::optional<RunHistory> history =
+      restore_later_blobs(data, path, run.guards, run.counters);
+  if (run.ranks.rank() != 0) run.counters.pool_growths = 0;  // rank 0 keeps the ranks' sum
+  run.counters.pairs = run.neighbors.pairs();
+  run.counters.direct_sums = run.neighbors.direct_sums();
+  run.step = data.integers.at("step");
+  run.counters.rebuilds = data.integers.at("rebuilds");
+  run.counters.broken_bonds = data.integers.at("broken_bonds");
+  return history;
 }
 
 }  // namespace
 
+// Collective on several ranks: every rank gives its part, rank 0 writes the file and tells the
+// others whether it could.
 void save_checkpoint(const std::string& path, StepPhases& run, const RunHistory* history) {
-  refuse_on_several_ranks(run, "checkpoint", path);
   CheckpointData data;
   data.integers = {{"step", run.step},
                    {"particles", static_cast<int64_t>(run.cfg.particles.size())},
@@ -98,45 +103,38 @@ void save_checkpoint(const std::string& path, StepPhases& run, const RunHistory*
                    {"walls", static_cast<int64_t>(run.walls.size())},
                    {"rebuilds", run.counters.rebuilds},
                    {"broken_bonds", run.counters.broken_bonds}};
-  run.for_each_state_array([&](const std::string& name, auto& array) {
-    std::vector<uint8_t>& blob = data.blobs[name];
-    blob.resize(array.size() * sizeof(*array.data()));
-    array.download(reinterpret_cast<std::remove_reference_t<decltype(*array.data())>*>(blob.data()),
-                   array.size());
-  });
+  collect_checkpoint_state(run, data);
   const GuardState& g = run.guards;
   data.blobs["guards.energy"] = blob_of(std::vector<double>{g.energy_reference, g.energy_at_start});
   data.blobs["guards.removed"] = blob_of(g.removed);
-  data.blobs["counters.pool_growths"] = blob_of(std::vector<int64_t>{run.counters.pool_growths});
+  data.blobs["counters.pool_growths"] =
+      blob_of(std::vector<int64_t>{run.ranks.sum(run.counters.pool_growths)});
   data.blobs["contact.conventions"] = blob_of(contact_conventions(run.cfg));
   if (history) data.blobs["run.history"] = blob_of(std::vector<RunHistory>{*history});
-  write_checkpoint_file(path, data);
+  if (!run.ranks.active()) return write_checkpoint_file(path, data);
+  std::string failure;
+  if (run.ranks.rank() == 0) {
+    try {
+      write_checkpoint_file(path, data);
+    } catch (const std::exception& e) {
+      failure = e.what();
+      if (failure.empty()) failure = "cannot write checkpoint " + path;
+    }
+  }
+  run.ranks.broadcast_from_first(failure);
+  if (!failure.empty()) throw OutputError(failure);
 }
 
+// Every rank reads the same file: what is wrong with it, every rank finds alike.
 std::optional<RunHistory> load_checkpoint(const std::string& path, StepPhases& run) {
-  refuse_on_several_ranks(run, "resume from", path);
-  std::vector<std::string> names, optional = optional_blob_names();
-  run.for_each_state_array([&](const std::string& name, auto&) {
-    (added_later(name) ? optional : names).push_back(name);
-  });
-  const CheckpointData data = read_checkpoint_file(path, kIntegers, names, optional);
-  expect_same_case(data, path, run);
-  expect_same_conventions(data, path, run.cfg);
-  upload_state_arrays(data, path, run);
-  run.particles.adopt_sizes();
-  if (has_dense_wall_history(data)) adopt_dense_wall_history(data, path, run);
-  else run.wall_list.adopt_sizes();
-  if (has_slot_history(data)) adopt_slot_history(path, run);
-  run.neighbors.adopt_sizes(/*with_far=*/data.blobs.count("neighbors.far_start") > 0);
-  run.shares.zero_forces(run.neighbors.contacts());
-  const std::optional<RunHistory> history =
-      restore_later_blobs(data, path, run.guards, run.counters);
-  run.step = data.integers.at("step");
-  run.counters.rebuilds = data.integers.at("rebuilds");
-  run.counters.broken_bonds = data.integers.at("broken_bonds");
-  run.counters.pairs = run.neighbors.pairs();
-  run.counters.direct_sums = run.neighbors.direct_sums();
-  return history;
+  try {
+    return load(path, run);
+  } catch (const CollectiveInputError&) {
+    throw;
+  } catch (const InputError& e) {
+    if (run.ranks.active()) throw CollectiveInputError(e.what());
+    throw;
+  }
 }
 
 }  // namespace odem

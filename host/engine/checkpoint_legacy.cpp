@@ -1,7 +1,7 @@
 // The adapters for checkpoints of earlier versions (checkpoint_legacy.h says which serves which).
 #include "host/engine/checkpoint_legacy.h"
 
-#include <cstring>
+#include <type_traits>
 
 #include "host/common/errors.h"
 
@@ -11,28 +11,32 @@ namespace {
 // The wall history in checkpoints before the wall list: one array per field, index w * n + i.
 const std::string kDenseWallHistory = "walls.history.";
 
-// A checkpoint blob (raw bytes) as host values.
-template <class T>
-std::vector<T> values_of(const std::vector<uint8_t>& blob, const std::string& name,
-                         const std::string& path) {
-  if (blob.size() % sizeof(T) != 0)
-    throw InputError("checkpoint " + path + ": array '" + name + "' has a broken length");
-  std::vector<T> values(blob.size() / sizeof(T));
-  if (!blob.empty()) std::memcpy(values.data(), blob.data(), blob.size());
-  return values;
-}
-
-// The blob `name` as exactly `count` values of T.
-template <class T>
-std::vector<T> values_of(const CheckpointData& data, const std::string& name,
-                         const std::string& path, std::size_t count) {
-  std::vector<T> values = values_of<T>(data.blobs.at(name), name, path);
-  if (values.size() != count)
-    throw InputError("checkpoint " + path + ": array '" + name + "' has a broken length");
-  return values;
-}
-
 }  // namespace
+
+std::vector<std::string> version1_blob_names(DeviceState& s, std::vector<std::string>& optional) {
+  std::vector<std::string> names;
+  optional = optional_blob_names();
+  s.for_each_state_array([&](const std::string& name, auto&) {
+    (added_later(name) ? optional : names).push_back(name);
+  });
+  return names;
+}
+
+void restore_version1_arrays(const CheckpointData& data, const std::string& path, DeviceState& s) {
+  s.for_each_state_array([&](const std::string& name, auto& array) {
+    using T = std::remove_reference_t<decltype(*array.data())>;
+    if (!data.blobs.count(name)) return;  // an array that the earlier versions lack
+    const std::vector<T> values = values_of<T>(data.blobs.at(name), name, path);
+    array.resize(values.size());
+    array.upload(values.data(), values.size());
+  });
+  s.particles.adopt_sizes();
+  if (has_dense_wall_history(data)) adopt_dense_wall_history(data, path, s);
+  else s.wall_list.adopt_sizes();
+  if (has_slot_history(data)) adopt_slot_history(path, s);
+  s.neighbors.adopt_sizes(/*with_far=*/data.blobs.count("neighbors.far_start") > 0);
+  s.shares.zero_forces(s.neighbors.contacts());
+}
 
 bool added_later(const std::string& name) {
   return name.rfind("walls.list.", 0) == 0 || name == "neighbors.far_start" ||

@@ -1,6 +1,6 @@
 // The adapters that load checkpoints of earlier versions of the format (checkpoint.h reads the
-// current one and calls these). The file's "version" attribute stayed 1; the versions are told
-// apart by the blobs they hold:
+// current one and calls these). Within format version 1 the versions are told apart by the
+// blobs they hold:
 // - the optional later blobs: what commits after 0b1d893 added, absent in earlier checkpoints
 //   (tests/data/checkpoints/agreement_step2000_0b1d893.h5): the guards' state "guards.*" (c45d03a),
 //   the wall list "walls.list.*" (6dfd450), the far region "neighbors.far_*" (176a12f, d644251),
@@ -21,6 +21,12 @@
 #include "host/engine/simulation.h"
 
 namespace odem {
+
+// Format version 1 (the file's "version" attribute; version 2 is checkpoint_state.h): one
+// process's device arrays by name (DeviceState::for_each_state_array), resumed on one rank only.
+// The arrays to read (the optional ones into `optional`), and their upload into `s`.
+std::vector<std::string> version1_blob_names(DeviceState& s, std::vector<std::string>& optional);
+void restore_version1_arrays(const CheckpointData& data, const std::string& path, DeviceState& s);
 
 // Whether a state array is one that later versions added (optional when reading).
 bool added_later(const std::string& array_name);

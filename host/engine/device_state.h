@@ -108,8 +108,9 @@ struct DeviceState {
   bool has_bonds() const { return bonds.size() > 0; }
   DomainBox domain() const { return {cfg.domain_min, cfg.domain_max}; }
 
-  // Every device array that a continued run depends on, by name (checkpoints). Scratch arrays
-  // and the set-up tables (materials, walls, bond lists by id) are rebuilt from the case.
+  // Every device array that a continued run depends on, by name (what a checkpoint of format
+  // version 1 held: checkpoint_legacy.h). Scratch arrays and the set-up tables (materials,
+  // walls, bond lists by id) are rebuilt from the case.
   template <class F>
   void for_each_state_array(F&& f) {
     particles.for_each_array(f);

@@ -61,7 +61,11 @@ void RankExchange::start(DeviceState& s) {
                                "with outside_domain = \"stop\"");
   lattice_ = s.grid;
   whole_.hi = {lattice_.nx, lattice_.ny, lattice_.nz};
-  const HostParticles all = HostParticles::download(s.particles);
+  start_from(s, HostParticles::download(s.particles));
+}
+
+void RankExchange::start_from(DeviceState& s, const HostParticles& all) {
+  if (!active()) return;
   std::vector<int32_t> cells(3 * static_cast<std::size_t>(all.size()));
   for (int i = 0; i < all.size(); ++i) lattice_cell(lattice_, all, i, &cells[3 * i]);
   cut_boxes(cells, /*sum_over_ranks=*/false);  // every rank holds every particle here
@@ -275,6 +279,34 @@ void RankExchange::sum(std::vector<ExactSum>& sums) const {
   }
 #else
   (void)sums;
+#endif
+}
+
+std::vector<double> RankExchange::gather_to_first(const std::vector<double>& values) const {
+#if ODEM_HAVE_MPI
+  if (active()) {
+    const int count = static_cast<int>(values.size());
+    std::vector<int> counts(ranks_), at(ranks_ + 1, 0);
+    MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+    for (int q = 0; q < ranks_; ++q) at[q + 1] = at[q] + counts[q];
+    std::vector<double> all(rank_ == 0 ? at[ranks_] : 0);
+    MPI_Gatherv(values.data(), count, MPI_DOUBLE, all.data(), counts.data(), at.data(), MPI_DOUBLE,
+                0, comm_);
+    return all;
+  }
+#endif
+  return values;
+}
+
+void RankExchange::broadcast_from_first(std::string& text) const {
+#if ODEM_HAVE_MPI
+  if (!active()) return;
+  long size = static_cast<long>(text.size());
+  MPI_Bcast(&size, 1, MPI_LONG, 0, comm_);
+  text.resize(size);
+  MPI_Bcast(text.data(), static_cast<int>(size), MPI_CHAR, 0, comm_);
+#else
+  (void)text;
 #endif
 }
 

@@ -25,6 +25,7 @@
 // one process, SimulationConfig::single_rank) every function here does nothing.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "kernels/core/device_array.h"
@@ -56,6 +57,9 @@ class RankExchange {
   // At the start, after DeviceState uploaded every particle of the case: the boxes (cut for
   // equal counts), this rank's grid, and its particles (owned and ghosts).
   void start(DeviceState& s);
+  // The same from `all`, every particle of the run (a checkpoint's, at the positions of its last
+  // rebuild: host/engine/checkpoint_state.h) instead of the uploaded ones: the boxes cut afresh.
+  void start_from(DeviceState& s, const struct HostParticles& all);
   // At a rebuild, before the sort: particles to their owners, ghosts to the ranks around
   // (see above). Drops nothing: the removal of particles outside the domain happened before.
   void redistribute(DeviceState& s);
@@ -78,6 +82,11 @@ class RankExchange {
   void sum(double* v, int n) const;  // in place, element by element
   void max(int64_t* v, int n) const;
   void sum(std::vector<ExactSum>& sums) const;  // exact: limb by limb (kernels/core/exact_sum.h)
+  // Every rank's `values` end to end in rank order on rank 0 (returned there; empty elsewhere;
+  // `values` itself on one rank): the checkpoint's rows (checkpoint_state.cpp).
+  std::vector<double> gather_to_first(const std::vector<double>& values) const;
+  // Rank 0's `text` on every rank (a checkpoint write's outcome).
+  void broadcast_from_first(std::string& text) const;
 
   // Halo traffic since the start: bytes sent per step on average, and the time in the
   // exchange (summary.json).

@@ -3,9 +3,7 @@
 // rank, written into the new lists after the build. Host-staged: the rank's particles are
 // downloaded, sorted out and uploaded again (a rebuild, not every step).
 #include <map>
-#include <stdexcept>
 #include <string>
-#include <type_traits>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -14,6 +12,7 @@
 
 #include "host/engine/device_state.h"
 #include "host/engine/host_particles.h"
+#include "host/engine/named_arrays.h"
 #include "host/engine/rank_exchange.h"
 #include "host/engine/rank_lattice.h"
 
@@ -25,25 +24,6 @@ constexpr int kWallRow = 2 + WallList::kHistoryFields + 1;  // gid, wall, histor
 constexpr int kBondSprings = 9;                               // bonds.1 .. bonds.9
 constexpr int kBondRow = 1 + kBondSprings + 2;                // bond, springs, broken, step
 constexpr int kHeader = 5;  // per message: owned, ghosts, contact rows, wall rows, bond rows
-
-// The array `name` of o.for_each_array (a DeviceArray<T>).
-template <class T, class Owner>
-DeviceArray<T>& array_named(Owner& o, const std::string& name) {
-  DeviceArray<T>* found = nullptr;
-  o.for_each_array([&](const std::string& n, auto& a) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(a)>, DeviceArray<T>>)
-      if (n == name) found = &a;
-  });
-  if (!found) throw std::logic_error("no device array " + name);
-  return *found;
-}
-
-template <class T>
-std::vector<T> host_copy(const DeviceArray<T>& a, std::size_t n) {
-  std::vector<T> h(n);
-  a.download(h.data(), n);
-  return h;
-}
 
 using Outbox = RankExchange::Outbox;
 

@@ -131,10 +131,11 @@ class Simulation {
   // The same, by part: (name, bytes), in a fixed order; device_bytes() is their sum.
   std::vector<std::pair<std::string, std::size_t>> device_bytes_by_part() const;
 
-  // The complete state (particles in storage order, neighbour list, contact and bond history,
-  // step, the guards' energy reference and removed particles): a run continued from it is
-  // bitwise identical to one that never stopped. The
-  // checkpoint must come from the same case (the constructor's config); throws InputError.
+  // The complete state (particles by global id with their reference positions, contact, wall
+  // and bond history, step, the guards' energy reference and removed particles), the same on
+  // any MPI rank count: a run continued from it, on any rank count, is bitwise identical to one
+  // that never stopped (host/engine/checkpoint_state.h). Both are collective on several ranks.
+  // The checkpoint must come from the same case (the constructor's config); throws InputError.
   void save_checkpoint(const std::string& path) const;
   void load_checkpoint(const std::string& path);
   // What the next checkpoint records of the earlier processes, and what the loaded one held:

@@ -10,6 +10,7 @@
 #include "host/common/atomic_file.h"
 #include "host/scene/case_file.h"
 #include "host/common/errors.h"
+#include "host/common/mpi_context.h"
 #include "host/run/run_driver.h"
 #include "host/io/snapshot.h"
 
@@ -90,16 +91,9 @@ const Wall& container_of(const SimulationConfig& c) {
   throw InputError(c.case_file + ": a bed case needs a cylinder wall (the container)");
 }
 
-}  // namespace
 
-void prepare_bed(const PrepareSpec& spec) {
-  std::fprintf(stderr, "odem: preparing the bed %s with %s\n", spec.bed_file.c_str(),
-               spec.bed_case.c_str());
-  SimulationConfig bed_case = load_case_file(spec.bed_case);
-  const Wall container = container_of(bed_case);
-  bed_case.output.dir = spec.bed_file + ".run";
-  const RunResult settled = run_case(bed_case, RunOptions{});
-
+// The settled bed cut flat, with its report, written (atomically) where the spec says.
+void write_bed(const PrepareSpec& spec, const Wall& container, const RunResult& settled) {
   ParticleState bed = read_snapshot(settled.final_snapshot);
   const std::size_t before = bed.size();
   const std::size_t removed = cut_bed(bed, spec.cut_height);
@@ -128,6 +122,22 @@ void prepare_bed(const PrepareSpec& spec) {
                "(roughness %.2g m), packing fraction %.3f, coordination %.2f\n",
                report.grains, report.removed, spec.cut_height, report.surface_z,
                report.surface_roughness, report.packing_fraction, report.coordination_number);
+}
+
+}  // namespace
+
+// On several MPI ranks every rank takes part in the settling run; rank 0 cuts and writes the
+// bed, and every rank returns once it is written (each then reads it as the case's particles).
+void prepare_bed(const PrepareSpec& spec) {
+  if (mpi().is_root())
+    std::fprintf(stderr, "odem: preparing the bed %s with %s\n", spec.bed_file.c_str(),
+                 spec.bed_case.c_str());
+  SimulationConfig bed_case = load_case_file(spec.bed_case);
+  const Wall container = container_of(bed_case);
+  bed_case.output.dir = spec.bed_file + ".run";
+  const RunResult settled = run_case(bed_case, RunOptions{});
+  if (mpi().is_root()) write_bed(spec, container, settled);
+  mpi().barrier();
 }
 
 }  // namespace odem

@@ -9,38 +9,30 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <cstdio>
 #include <ctime>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "host/scene/agglomerate.h"
-#include "host/common/atomic_file.h"
 #include "host/analysis/crater_analysis.h"
-#include "host/engine/device_info.h"
+#include "host/common/atomic_file.h"
 #include "host/common/errors.h"
 #include "host/common/install_paths.h"
 #include "host/common/mpi_context.h"
-#include "host/common/wait_policy.h"
+#include "host/engine/simulation.h"
+#include "host/engine/timestep_check.h"
 #include "host/io/run_output.h"
 #include "host/run/build_info.h"
 #include "host/run/run_log.h"
-#include "host/engine/simulation.h"
-#include "host/engine/timestep_check.h"
+#include "host/run/run_summary.h"
+#include "host/run/segment_clock.h"
+#include "host/scene/agglomerate.h"
 
 namespace odem {
 
 namespace {
 
-// Where the kernels ran, for summary.json.
-nlohmann::json execution_json(const ExecutionPlace& p) {
-  return {{"where", p.on_host ? "host" : "device"},
-          {"device", p.on_host ? nlohmann::json(nullptr) : nlohmann::json(p.device)},
-          {"name", p.name},
-          {"devices_seen", p.devices_seen},
-          {"chosen_by", p.chosen_by},
-          {"plugin", p.plugin.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.plugin)}};
-}
 
 // Steps between events given a period in simulated seconds (0 = never).
 long period_in_steps(double period, double dt) {
@@ -50,23 +42,7 @@ long period_in_steps(double period, double dt) {
   return std::max(1L, std::lround(steps));
 }
 
-nlohmann::json vec_json(Vec3 v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
-// What was dropped, for the campaign tables: speed, h = V^2 / (2 g), K_w/K_v, bond strength.
-nlohmann::json impact_json(const SimulationConfig& c) {
-  nlohmann::json j = nlohmann::json::object();
-  if (c.agglomerates.empty()) return j;
-  const AgglomerateReport& a = c.agglomerates.front();
-  const double speed = std::sqrt(2.0 * a.translational_energy / a.mass);
-  const double g = norm(c.gravity);
-  j["speed"] = speed;
-  if (g > 0) j["drop_height"] = speed * speed / (2.0 * g);
-  j["spin_energy_ratio"] = a.translational_energy > 0 ? a.rotational_energy / a.translational_energy : 0.0;
-  j["angular_velocity"] = vec_json(a.angular_velocity);
-  j["tensile_strength"] = c.bond_model.tensile_strength;
-  j["shear_strength"] = c.bond_model.shear_strength;
-  return j;
-}
 
 // [analysis]: crater metrics of the final state into summary["crater"] and <dir>/crater/.
 void analyse(const SimulationConfig& c, const ParticleState& before, const ParticleState& after,
@@ -113,7 +89,9 @@ void finish_outputs(const SimulationConfig& c, const ParticleState& before,
 
 // A guard stopped the run: the state at that step as failure_checkpoint.h5 (the format of
 // checkpoint.h5, which stays the last good one) and what tripped as failure.json, both written
-// atomically. A failure to write them is reported, and the guard's exit code stays.
+// atomically. A failure to write them is reported, and the guard's exit code stays. On several
+// MPI ranks every rank calls it (the guard tripped on all alike; the checkpoint is collective),
+// rank 0 writes failure.json, and every rank waits until it is written.
 void write_failure_report(const Simulation& sim, const GuardError& e, const std::string& dir) {
   const GuardReport& r = e.report;
   nlohmann::json particles = nlohmann::json::array();
@@ -130,10 +108,17 @@ void write_failure_report(const Simulation& sim, const GuardError& e, const std:
   if (!r.wall.empty()) report["wall"] = r.wall;
   try {
     sim.save_checkpoint(dir + "/failure_checkpoint.h5");
-    write_file_atomically(dir + "/failure.json", report.dump(2) + "\n");
+  } catch (const std::exception& o) {  // an OutputError, or a checkpoint refused here
+    report["checkpoint"] = nullptr;
+    if (mpi().is_root())
+      std::fprintf(stderr, "odem: the failure checkpoint could not be written: %s\n", o.what());
+  }
+  try {
+    if (mpi().is_root()) write_file_atomically(dir + "/failure.json", report.dump(2) + "\n");
   } catch (const OutputError& o) {
     std::fprintf(stderr, "odem: the failure report could not be written: %s\n", o.what());
   }
+  mpi().barrier();
 }
 
 volatile std::sig_atomic_t g_signal = 0;
@@ -166,67 +151,7 @@ double process_cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-// The time-step check's limits (timestep_check.h) as the run used them; an absent limit (no
-// impacts, no bonds) is null.
-nlohmann::json time_step_json(const SimulationConfig& config) {
-  const TimeStepLimits l = compute_time_step_limits(config);
-  auto limit = [](double t) { return std::isfinite(t) ? nlohmann::json(t) : nlohmann::json(nullptr); };
-  return {{"dt", config.dt},
-          {"rayleigh_time", limit(l.rayleigh_time)},
-          {"hertz_time", limit(l.hertz_time)},
-          {"bond_time", limit(l.bond_time)},
-          {"dt_max_recommended", limit(l.dt_max_recommended)},
-          {"limiting", l.limiting},
-          {"dt_over_recommended", limit(config.dt / l.dt_max_recommended)}};
-}
 
-// The stepping time of this process and of the run's earlier ones (RunHistory, kept by
-// checkpoints): what a checkpoint records, and the throughput summary.json reports.
-class SegmentClock {
- public:
-  explicit SegmentClock(const Simulation& sim)
-      : first_step_(sim.step()), known_(sim.run_history() != nullptr) {
-    if (known_) before_ = *sim.run_history();
-  }
-  void add(double wall_seconds, double cpu_seconds) {
-    wall_ += wall_seconds;
-    cpu_ += cpu_seconds;
-  }
-  double wall_seconds() const { return wall_; }
-  double cpu_seconds() const { return cpu_; }
-  long first_step() const { return first_step_; }
-  // Records the earlier processes and this one in the next checkpoint of `sim` (nothing when a
-  // checkpoint without the record was resumed: its earlier time is unknown).
-  void record(Simulation& sim) const {
-    if (known_) sim.set_run_history({before_.wall_seconds + wall_, before_.cpu_seconds + cpu_,
-                                     before_.segments + 1});
-  }
-  // summary.json: this process's steps and rate, and those of all segments (null if unknown).
-  void summarise(nlohmann::json& summary, long step, double particles) const {
-    const long made = step - first_step_;
-    summary["resumed_from_step"] = first_step_ > 0 ? nlohmann::json(first_step_) : nlohmann::json(nullptr);
-    summary["steps_this_process"] = made;
-    summary["wall_seconds"] = wall_;
-    summary["cpu_seconds"] = cpu_;
-    summary["particle_steps_per_second"] = wall_ > 0 ? particles * made / wall_ : 0.0;
-    if (!known_) {
-      summary["all_segments"] = nullptr;
-      return;
-    }
-    const double wall = before_.wall_seconds + wall_;
-    summary["all_segments"] = {{"segments", before_.segments + 1},
-                               {"steps", step},
-                               {"wall_seconds", wall},
-                               {"cpu_seconds", before_.cpu_seconds + cpu_},
-                               {"particle_steps_per_second", wall > 0 ? particles * step / wall : 0.0}};
-  }
-
- private:
-  long first_step_;
-  bool known_;
-  RunHistory before_;
-  double wall_ = 0.0, cpu_ = 0.0;
-};
 
 }  // namespace
 
@@ -258,21 +183,25 @@ nlohmann::json analyse_run(const SimulationConfig& config, bool quiet) {
 
 namespace {
 
-// The time-step check's warnings (an error in strict mode).
+// The time-step check's warnings (an error in strict mode, alike on every MPI rank).
 void warn_about_time_step(const SimulationConfig& config, const RunOptions& options) {
   for (const std::string& w : check_time_step(config)) {
-    if (config.strict) throw InputError(w + " (strict mode)");
+    if (config.strict) throw CollectiveInputError(w + " (strict mode)");
     if (!options.quiet) std::fprintf(stderr, "odem: warning: %s\n", w.c_str());
   }
 }
 
-// The output folder, without what an earlier attempt left there.
+// The output folder, without what an earlier attempt left there: rank 0 makes it ready while
+// the other ranks wait.
 void prepare_output_dir(const SimulationConfig& config, const RunOptions& options) {
   const std::string& dir = config.output.dir;
-  ensure_directory(dir);
-  for (const char* stale : {"failure.json", "failure_checkpoint.h5"})  // from an earlier attempt
-    std::filesystem::remove(dir + "/" + stale);
-  remove_stale_temporaries(dir);  // half-written files of a run that was killed
+  if (mpi().is_root()) {
+    ensure_directory(dir);
+    for (const char* stale : {"failure.json", "failure_checkpoint.h5"})  // from an earlier attempt
+      std::filesystem::remove(dir + "/" + stale);
+    remove_stale_temporaries(dir);  // half-written files of a run that was killed
+  }
+  mpi().barrier();
   if (!options.quiet)
     for (const AgglomerateReport& a : config.agglomerates)
       std::fprintf(stderr, "%s", describe_agglomerate(a).c_str());
@@ -301,10 +230,11 @@ RunStart start_or_resume(Simulation& sim, const SimulationConfig& config,
                  checkpoint.c_str());
   }
   start.resume_step = start.resuming ? sim.step() : -1;
-  // The bed before impact, for the crater analysis (the first snapshot when resuming).
-  start.before = !config.analysis.crater ? ParticleState{}
-                 : start.resuming        ? read_snapshot(dir + "/" + SnapshotSeries::file_name(0))
-                                         : sim.download();
+  // The bed before impact, for the crater analysis (the first snapshot when resuming), on the
+  // rank that analyses (download gathers from every rank).
+  if (config.analysis.crater && !start.resuming) start.before = sim.download();
+  if (config.analysis.crater && start.resuming && mpi().is_root())
+    start.before = read_snapshot(dir + "/" + SnapshotSeries::file_name(0));
   start.setup_seconds = omp_get_wtime() - setup_start;
   return start;
 }
@@ -324,9 +254,25 @@ std::string log_header(const SimulationConfig& config, const RunOptions& options
   return s.str();
 }
 
+// What every MPI rank must decide alike after a chunk of steps, though only one rank may see
+// it: a signal caught (by any rank), a progress line due and a checkpoint due by wall-clock time
+// (by rank 0's clock). Each is collective work (energies, counts, a checkpoint). One rank: as is.
+struct ChunkDecisions {
+  int signal = 0;
+  bool progress = false, checkpoint_by_wall = false;
+};
+ChunkDecisions agree(int signal, bool progress, bool checkpoint_by_wall) {
+  const bool root = mpi().is_root();
+  long v[3] = {signal, root && progress, root && checkpoint_by_wall};
+  mpi().max(v, 3);
+  return {static_cast<int>(v[0]), v[1] != 0, v[2] != 0};
+}
+
 // The stepping loop with its outputs: timeseries rows every track_every steps, snapshots and
 // checkpoints by simulated time, checkpoints by wall-clock time, the early stop at rest, and
-// a clean stop (checkpoint, Interrupted) on SIGINT / SIGTERM.
+// a clean stop (checkpoint, Interrupted) on SIGINT / SIGTERM. On several MPI ranks every rank
+// steps and takes part in each output (energies, counts and downloads are collective) and rank
+// 0 alone writes the files and the log.
 class SteppingLoop {
  public:
   SteppingLoop(Simulation& sim, const SimulationConfig& config, const RunOptions& options,
@@ -338,14 +284,17 @@ class SteppingLoop {
         track_period_(config.output.track_every),
         checkpoint_period_(period_in_steps(config.output.checkpoint_every, config.dt)),
         checkpoint_wall_(config.output.checkpoint_wall_interval),
-        snapshots_(snapshot_series(dir_, start, config.dt)),
-        series_(dir_, start.resume_step), bonds_total_(static_cast<double>(sim.bond_count())),
-        log_(dir_, options.quiet, config.output.progress_every, config.output.log_every,
-             sim.step(), total_, config.particles.size()),
+        writes_(mpi().is_root()), bonds_total_(static_cast<double>(sim.bond_count())),
+        log_(writes_ ? dir_ : "", options.quiet, config.output.progress_every,
+             config.output.log_every, sim.step(), total_, config.particles.size()),
         clock_(sim) {
     log_.header(log_header(config, options, start, sim.step()));
-    if (!config.output.track.empty())
-      timeseries_ = std::make_unique<TimeseriesWriter>(dir_, start.resume_step);
+    if (writes_) {
+      snapshots_.emplace(snapshot_series(dir_, start, config.dt));
+      series_.emplace(dir_, start.resume_step);
+      if (!config.output.track.empty())
+        timeseries_ = std::make_unique<TimeseriesWriter>(dir_, start.resume_step);
+    }
     if (!start.resuming) {
       write_events(0);
       // The crater analysis of a resumed run needs the bed before impact: snapshot 0.
@@ -359,22 +308,25 @@ class SteppingLoop {
     while (sim_.step() < total_) {
       advance_chunk();
       write_events(sim_.step());
-      if (log_.due(sim_.step()))
+      const bool by_wall =
+          checkpoint_wall_ > 0 && omp_get_wtime() - last_checkpoint_ >= checkpoint_wall_;
+      const ChunkDecisions now = agree(signals_.caught(), log_.due(sim_.step()), by_wall);
+      if (now.progress)
         log_.progress({sim_.step(), sim_.time(), sim_.kinetic_energy().total_kinetic(),
                        sim_.contact_count(), sim_.counters().broken_bonds});
       if (sim_.step() % track_period_ == 0 && at_rest()) break;
-      stop_if_signalled();
-      checkpoint_if_due();
+      if (now.signal) stop_on_signal(now.signal);
+      checkpoint_if_due(now.checkpoint_by_wall);
     }
     const std::string final_snapshot = write_snapshot_now();
-    series_.flush();
+    if (series_) series_->flush();
     if (timeseries_) timeseries_->flush();
     return final_snapshot;
   }
 
   long total() const { return total_; }
   double bonds_total() const { return bonds_total_; }
-  std::size_t snapshot_count() const { return snapshots_.snapshots().size(); }
+  std::size_t snapshot_count() const { return snapshots_ ? snapshots_->snapshots().size() : 0; }
   const SegmentClock& clock() const { return clock_; }
   RunLog& log() { return log_; }
 
@@ -385,9 +337,12 @@ class SteppingLoop {
     if (start.resuming) series.adopt_existing(start.resume_step, dt);
     return series;
   }
+  // The snapshot of this step (its file name, on every rank).
   std::string write_snapshot_now() {
     const BondState bonds = sim_.download_bonds();
-    return snapshots_.write(sim_.download(), sim_.time(), sim_.step(), &bonds).file;
+    const ParticleState state = sim_.download();
+    if (snapshots_) snapshots_->write(state, sim_.time(), sim_.step(), &bonds);
+    return SnapshotSeries::file_name(sim_.step());
   }
   // The early stop of [simulation] stop_kinetic_energy: the system has come to rest.
   bool at_rest() const {
@@ -398,11 +353,15 @@ class SteppingLoop {
     if (step % track_period_ == 0) {
       const EnergyReport e = sim_.kinetic_energy();
       const double broken = static_cast<double>(sim_.counters().broken_bonds);
-      series_.append(step, {sim_.time(), e.translational, e.rotational,
-                            static_cast<double>(sim_.contact_count()),
-                            static_cast<double>(sim_.wall_contact_count()), broken,
-                            bonds_total_ > 0 ? 100.0 * broken / bonds_total_ : 0.0});
-      if (timeseries_) timeseries_->append(step, sim_.time(), sim_.download(config_.output.track));
+      const std::vector<double> row = {sim_.time(), e.translational, e.rotational,
+                                       static_cast<double>(sim_.contact_count()),
+                                       static_cast<double>(sim_.wall_contact_count()), broken,
+                                       bonds_total_ > 0 ? 100.0 * broken / bonds_total_ : 0.0};
+      if (series_) series_->append(step, row);
+      if (!config_.output.track.empty()) {
+        const ParticleState tracked = sim_.download(config_.output.track);
+        if (timeseries_) timeseries_->append(step, sim_.time(), tracked);
+      }
     }
     if (snapshot_period_ > 0 && step % snapshot_period_ == 0 && step < total_) write_snapshot_now();
   }
@@ -441,19 +400,18 @@ class SteppingLoop {
                    static_cast<long long>(sim_.removed().front().step),
                    static_cast<long long>(sim_.removed().front().id));
   }
-  void stop_if_signalled() {
-    if (!signals_.caught()) return;
+  void stop_on_signal(int signal) {
     save_checkpoint();
-    series_.flush();
-    throw Interrupted("interrupted by signal " + std::to_string(signals_.caught()) +
+    if (series_) series_->flush();
+    if (timeseries_) timeseries_->flush();
+    throw Interrupted("interrupted by signal " + std::to_string(signal) +
                       " at step " + std::to_string(sim_.step()) + "; checkpoint written to " +
                       checkpoint_ + " (continue with --resume)");
   }
-  // By simulated time (output.checkpoint_every) and by wall-clock time, so that a hard kill
-  // loses at most output.checkpoint_wall_interval of work.
-  void checkpoint_if_due() {
+  // By simulated time (output.checkpoint_every) and by wall-clock time (by_wall: agreed by the
+  // ranks), so that a hard kill loses at most output.checkpoint_wall_interval of work.
+  void checkpoint_if_due(bool by_wall) {
     const bool periodic = checkpoint_period_ > 0 && sim_.step() % checkpoint_period_ == 0;
-    const bool by_wall = checkpoint_wall_ > 0 && omp_get_wtime() - last_checkpoint_ >= checkpoint_wall_;
     if ((periodic || by_wall) && sim_.step() < total_) {
       save_checkpoint();
       last_checkpoint_ = omp_get_wtime();
@@ -467,8 +425,9 @@ class SteppingLoop {
   const std::string dir_, checkpoint_;
   const long total_, snapshot_period_, track_period_, checkpoint_period_;
   const double checkpoint_wall_;
-  SnapshotSeries snapshots_;
-  SeriesWriter series_;
+  const bool writes_;  // this rank writes the files (rank 0)
+  std::optional<SnapshotSeries> snapshots_;
+  std::optional<SeriesWriter> series_;
   std::unique_ptr<TimeseriesWriter> timeseries_;
   const double bonds_total_;
   RunLog log_;
@@ -477,85 +436,16 @@ class SteppingLoop {
   bool warned_removal_ = !sim_.removed().empty();  // a resumed run warned before
 };
 
-nlohmann::json agglomerates_json(const SimulationConfig& config) {
-  nlohmann::json list;
-  for (const AgglomerateReport& a : config.agglomerates)
-    list.push_back({{"first_id", a.first_id},
-                    {"grains", a.grains},
-                    {"bonds", a.bonds},
-                    {"coordination_number", a.coordination_number},
-                    {"packing_fraction", a.packing_fraction},
-                    {"mass", a.mass},
-                    {"center_of_mass", vec_json(a.center_of_mass)},
-                    {"angular_velocity", vec_json(a.angular_velocity)},
-                    {"translational_energy", a.translational_energy},
-                    {"rotational_energy", a.rotational_energy},
-                    {"components", a.components}});
-  return list;
-}
 
-// summary.json of a run that reached its end (before the crater analysis adds its section).
-nlohmann::json run_summary(const Simulation& sim, const SimulationConfig& config,
-                           const RunStart& start, const SteppingLoop& loop) {
-  const EnergyReport ke = sim.kinetic_energy();
-  const RunCounters& k = sim.counters();
-  const double n = static_cast<double>(config.particles.size());
-  const double bonds_total = loop.bonds_total();
-  nlohmann::json bytes_by_part = nlohmann::json::object();
-  for (const auto& [part, bytes] : sim.device_bytes_by_part()) bytes_by_part[part] = bytes / n;
-  const ExecutionPlace place = execution_place();
-  const WaitPolicy wait = openmp_wait_policy();
-  nlohmann::json summary = {
-      {"case", config.case_name},
-      {"case_file", config.case_file},
-      {"odem_version", ODEM_VERSION},
-      {"offload", ODEM_OFFLOAD_NAME},
-      {"device", describe(place)},
-      {"execution", execution_json(place)},
-      {"threads", omp_get_max_threads()},
-      {"openmp_wait_policy", {{"policy", wait.policy}, {"source", wait.source}}},
-      {"mpi_library", MpiContext::library_version()},
-      {"mpi_ranks", mpi().size()},
-      {"steps", sim.step()},
-      {"dt", config.dt},
-      {"simulated_time", sim.time()},
-      {"setup_seconds", start.setup_seconds},
-      {"phase_seconds",
-       {{"neighbour_build", k.build_seconds},
-        {"integration", k.integrate_seconds},
-        {"pair_forces", k.force_seconds},
-        {"bonds", k.bond_seconds},
-        {"walls_gravity_kick", k.assemble_seconds}}},
-      {"kinetic_energy", {{"translational", ke.translational}, {"rotational", ke.rotational},
-                          {"total", ke.total_kinetic()}}},
-      {"counts",
-       {{"particles", config.particles.size()},
-        {"removed_particles", sim.removed().size()},
-        {"contacts", sim.contact_count()},
-        {"wall_contacts", sim.wall_contact_count()},
-        {"neighbour_pairs", k.pairs},
-        {"direct_partner_sums", k.direct_sums},
-        {"neighbour_rebuilds", k.rebuilds},
-        {"contact_pool_growths", k.pool_growths},
-        {"bonds", sim.bond_count()},
-        {"broken_bonds", k.broken_bonds}}},
-      {"broken_bonds_percent", bonds_total > 0 ? 100.0 * k.broken_bonds / bonds_total : 0.0},
-      {"device_bytes_per_particle", sim.device_bytes() / n},
-      {"device_bytes_per_particle_by_part", bytes_by_part},
-      {"gravity", vec_json(config.gravity)},
-      {"snapshots", loop.snapshot_count()},
-  };
-  if (!config.agglomerates.empty()) summary["agglomerates"] = agglomerates_json(config);
-  loop.clock().summarise(summary, sim.step(), n);
-  summary["time_step"] = time_step_json(config);
-  summary["stopped_at_rest"] = sim.step() < loop.total();
-  summary["impact"] = impact_json(config);
-  return summary;
-}
 
 }  // namespace
 
-RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
+// On several MPI ranks every rank runs this with the same case: each steps its part of the run
+// and takes part in every collective output, and rank 0 alone prints and writes; every rank
+// returns once rank 0's files are written (so that the caller may read them).
+RunResult run_case(const SimulationConfig& config, const RunOptions& given) {
+  RunOptions options = given;
+  if (!mpi().is_root()) options.quiet = true;  // rank 0 speaks for the run
   warn_about_time_step(config, options);
   // From here on SIGINT/SIGTERM end the run cleanly: one during the set-up is acted on at the
   // first chunk of steps (checkpoint, exit 130).
@@ -574,8 +464,11 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& options) {
   }
 
   const std::string& dir = config.output.dir;
-  nlohmann::json summary = run_summary(sim, config, start, loop);
-  finish_outputs(config, start.before, dir + "/" + final_snapshot, summary, options.quiet);
+  const RunFacts facts{start.setup_seconds, loop.bonds_total(), loop.snapshot_count(), loop.total()};
+  nlohmann::json summary = run_summary(sim, config, facts, loop.clock());
+  if (mpi().is_root())
+    finish_outputs(config, start.before, dir + "/" + final_snapshot, summary, options.quiet);
+  mpi().barrier();
   char done[512];
   std::snprintf(done, sizeof done,
                 "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s",

@@ -13,22 +13,22 @@ namespace odem {
 
 RunLog::RunLog(const std::string& dir, bool quiet, double terminal_every, double log_every,
                long first_step, long total_steps, std::size_t particles)
-    : file_(std::fopen((dir + "/log.txt").c_str(), "a"), &std::fclose),
+    : file_(dir.empty() ? nullptr : std::fopen((dir + "/log.txt").c_str(), "a"), &std::fclose),
       quiet_(quiet), terminal_(isatty(STDERR_FILENO) != 0), terminal_every_(terminal_every),
       log_every_(log_every), first_(first_step), total_(total_steps), particles_(particles),
       start_(omp_get_wtime()), last_terminal_(start_), last_log_(start_) {
-  if (!file_)
+  if (!dir.empty() && !file_)
     throw OutputError("cannot write " + dir + "/log.txt: " + std::strerror(errno));
 }
 
 void RunLog::header(const std::string& text) {
+  if (!file_) return;
   std::fputs(text.c_str(), file_.get());
   std::fflush(file_.get());
 }
 
 void RunLog::line(const std::string& text) {
-  std::fprintf(file_.get(), "%s\n", text.c_str());
-  std::fflush(file_.get());
+  header(text + "\n");
   if (!quiet_) std::fprintf(stderr, "%s\n", text.c_str());
 }
 
@@ -59,8 +59,7 @@ void RunLog::progress(const ProgressState& s) {
   const bool last = s.step >= total_;
   if (last || now - last_log_ >= log_every_) {
     last_log_ = now;
-    std::fprintf(file_.get(), "%s\n", text.c_str());
-    std::fflush(file_.get());
+    header(text + "\n");
     if (!quiet_ && !terminal_) std::fprintf(stderr, "%s\n", text.c_str());
   }
   if (!quiet_ && terminal_ && (last || now - last_terminal_ >= terminal_every_)) {

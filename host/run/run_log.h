@@ -25,7 +25,8 @@ struct ProgressState {
 
 class RunLog {
  public:
-  // Opens dir/log.txt (appending); first_step: the step this process starts from.
+  // Opens dir/log.txt (appending); first_step: the step this process starts from. An empty dir:
+  // no log.txt (an MPI rank other than 0; with quiet, the log says nothing at all).
   RunLog(const std::string& dir, bool quiet, double terminal_every, double log_every,
          long first_step, long total_steps, std::size_t particles);
 

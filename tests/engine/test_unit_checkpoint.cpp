@@ -1,11 +1,14 @@
 // Checkpoint/restart: a run continued from a checkpoint is bitwise identical to one that never
 // stopped (same build, same threads), with contact history, bonds, walls and neighbour lists.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "host/scene/case_file.h"
 #include "host/common/errors.h"
@@ -154,6 +157,39 @@ TEST(Checkpoint, MissingOrForeignFileIsAnInputError) {
   std::fclose(f);
   EXPECT_THROW(sim.load_checkpoint(text), InputError);
   std::filesystem::remove(text);
+}
+
+// A checkpoint holds the pair contacts as rows by (owner, partner) global id
+// (host/engine/checkpoint_state.h); a row that names no pair of the lists rebuilt from the
+// reference positions (here the last row's partner, set to an id beyond the case) is refused.
+TEST(Checkpoint, ContactRowOfNoListedPairIsAnInputError) {
+  const SimulationConfig config = load_case_string(kCase, "", "checkpoint_test");
+  const std::string path = "/tmp/odem_checkpoint_rows_" + std::to_string(getpid()) + ".h5";
+  Simulation sim(config);
+  sim.advance(20000);
+  ASSERT_GT(sim.contact_count(), 0);
+  sim.save_checkpoint(path);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t set = H5Dopen2(file, "state/contacts.partner", H5P_DEFAULT);
+  ASSERT_GE(set, 0);
+  std::vector<uint8_t> bytes(static_cast<std::size_t>(H5Dget_storage_size(set)));
+  ASSERT_GE(bytes.size(), sizeof(int64_t));
+  ASSERT_GE(H5Dread(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()), 0);
+  const int64_t nobody = static_cast<int64_t>(config.particles.size()) + 7;
+  std::memcpy(bytes.data() + bytes.size() - sizeof nobody, &nobody, sizeof nobody);
+  ASSERT_GE(H5Dwrite(set, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()), 0);
+  H5Dclose(set);
+  H5Fclose(file);
+  Simulation resumed(config);
+  try {
+    resumed.load_checkpoint(path);
+    ADD_FAILURE() << "loaded a contact row of no pair";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("1 of its"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("pair contacts belong to no pair"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -139,31 +139,32 @@ TEST_F(CorruptInput, RandomBytesAsCheckpoint) {
                      {path("out/checkpoint.h5") + ": not an HDF5 file"});
 }
 
-// A checkpoint written by a later odem (format version 2) is refused, not misread.
+// A checkpoint written by a later odem (format version 3) is refused, not misread.
 TEST_F(CorruptInput, CheckpointOfANewerFormatVersion) {
   make_checkpoint();
   const hid_t file = H5Fopen(path("out/checkpoint.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   ASSERT_GE(file, 0);
   const hid_t attribute = H5Aopen(file, "version", H5P_DEFAULT);
   ASSERT_GE(attribute, 0);
-  const int32_t version = 2;
+  const int32_t version = 3;
   ASSERT_GE(H5Awrite(attribute, H5T_NATIVE_INT32, &version), 0);
   H5Aclose(attribute);
   H5Fclose(file);
   expect_input_error(odem_run("case.toml", {"--resume"}),
-                     {"checkpoint " + path("out/checkpoint.h5") + ": unsupported version 2"});
+                     {"checkpoint " + path("out/checkpoint.h5") + ": unsupported version 3"});
 }
 
-// A checkpoint that lost its wall contact history (neither the wall list nor the dense history
-// of the earlier format) is refused with a message naming what is missing.
+// A checkpoint that lost its wall contact rows (host/engine/checkpoint_state.h) is refused with
+// a message naming what is missing.
 TEST_F(CorruptInput, CheckpointWithoutWallHistory) {
   make_checkpoint();
   const hid_t file = H5Fopen(path("out/checkpoint.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   ASSERT_GE(file, 0);
-  ASSERT_GE(H5Ldelete(file, "state/walls.list.start", H5P_DEFAULT), 0);
+  ASSERT_GE(H5Ldelete(file, "state/wall_contacts.gid", H5P_DEFAULT), 0);
   H5Fclose(file);
   expect_input_error(odem_run("case.toml", {"--resume"}),
-                     {"checkpoint " + path("out/checkpoint.h5") + " has no wall contact history"});
+                     {"checkpoint " + path("out/checkpoint.h5") +
+                      ": missing dataset /state/wall_contacts.gid"});
 }
 
 // A snapshot is not a checkpoint.

@@ -4,8 +4,21 @@
 #   info      3 ranks, `odem info`: the mpi line and the build once (rank 0 prints), the layout
 #             with ranks 0, 1, 2 exactly once each, and every rank ran itself again with passive
 #             waiting before MPI_Init (host/common/wait_policy.h); 1 rank: no layout.
-#   refused   2 ranks, `odem run` and `odem analyse` on a case: exit code 2 from mpirun, one
-#             message (from rank 0), the output folder untouched (host/run/rank_guard.h).
+#   run       `odem run` of a breaking bonded impact with the crater analysis (the scene of
+#             tests/mpi/mpi_bitwise.cpp) on 1 rank without mpirun and on 2 and 3 ranks: the
+#             snapshots, series, summary physics and crater files bitwise equal
+#             (perf/compare_outputs.py), each rank owning particles, files and messages from
+#             rank 0 only; then `odem analyse` on 2 ranks writes the same crater files again.
+#   guard     a guard that trips on 2 ranks: exit code 3, one message, failure.json and the
+#             failure checkpoint.
+#   resume    a checkpoint written on R ranks resumed on R' ranks (2 -> 3, 3 -> 1, 1 -> 2) ends
+#             bitwise as the uninterrupted run on one rank.
+#   signal    SIGTERM to the ranks of a run on 2 ranks: checkpoint, exit code 130, one message;
+#             resumed on 3 ranks, bitwise the run on one.
+#   mismatch  2 ranks launched on two different case files (MPMD, `A : B`): exit code 2, one
+#             message naming rank 1, nothing written (host/run/rank_guard.h).
+#   off_build an odem built without MPI (ODEM_MPI=OFF) under mpirun -np 2: exit code 2, one
+#             message, the output folder untouched (host/run/rank_guard.h).
 #   one_rank  1 rank, `odem run` of a short case: it runs, and summary.json records the MPI
 #             library and 1 rank.
 # Usage: bash tests/run/mpi_ranks.sh MODE ODEM SOURCE_DIR MPIEXEC NUMPROC_FLAG [MPIEXEC_FLAG...]
@@ -61,15 +74,61 @@ check_info() {
   expect_count "$out" '^OpenMP wait policy: passive \(odem' 1
 }
 
-check_refused() {
-  local case_file="$source_dir/cases/examples/two_spheres.toml" command
-  for command in run analyse; do
-    mpi 2 "$command" "$case_file" --out "$scratch/out"
-    [ "$code" -eq 2 ] || fail "odem $command on 2 ranks: exit code $code, expected 2"
-    expect_count "$out" "^odem: error: odem $command on 2 MPI ranks is not available yet: " 1
-    expect_count "$out" 'odem: ' 1  # nothing else from odem, from any rank
-    [ ! -e "$scratch/out" ] || fail "odem $command on 2 ranks wrote $scratch/out"
+# The breaking impact's TOML (tests/mpi/mpi_bitwise.cpp, built beside odem).
+write_breaking_impact() {
+  "$(dirname "$odem")/tests/mpi_bitwise" --print-case >"$1" || fail "mpi_bitwise --print-case"
+}
+
+check_run() {
+  local case_file="$scratch/impact.toml" r
+  write_breaking_impact "$case_file"
+  out=$("$odem" run "$case_file" --out "$scratch/r1" --quiet 2>&1)
+  code=$?
+  [ "$code" -eq 0 ] || fail "odem run on 1 rank: exit code $code"
+  for r in 2 3; do
+    mpi "$r" run "$case_file" --out "$scratch/r$r"
+    [ "$code" -eq 0 ] || fail "odem run on $r ranks: exit code $code"
+    expect_count "$out" '^odem: [0-9]+ steps of 72 particles in ' 1  # rank 0's last line only
+    expect_count "$out" '^odem: crater: ' 1
+    expect_count "$out" '^agglomerate: ' 1
+    expect_count "$(cat "$scratch/r$r/log.txt")" '^=== ' 1
+    /usr/bin/python3 "$source_dir/perf/compare_outputs.py" "$scratch/r1" "$scratch/r$r" ||
+      fail "odem run on $r ranks differs from the run on 1"
+    /usr/bin/python3 - "$scratch/r$r/summary.json" "$r" <<'EOF' || fail "summary.json on $r ranks"
+import json, sys
+s, ranks = json.load(open(sys.argv[1])), int(sys.argv[2])
+assert s["mpi_ranks"] == ranks, s["mpi_ranks"]
+parts = s["mpi_rank_parts"]
+assert [p["rank"] for p in parts] == list(range(ranks)), parts
+owned = [p["particles_owned"] for p in parts]
+assert min(owned) > 0 and sum(owned) == s["counts"]["particles"], owned  # the ranks shared it
+assert all(p["halo_bytes_per_step"] > 0 and p["halo_seconds_per_step"] > 0 for p in parts), parts
+assert s["counts"]["broken_bonds"] > 0 and s["crater"]["broken_bonds"] > 0, s["counts"]
+EOF
   done
+  rm -rf "$scratch/r2/crater"
+  mpi 2 analyse "$case_file" --out "$scratch/r2" --quiet
+  [ "$code" -eq 0 ] || fail "odem analyse on 2 ranks: exit code $code"
+  /usr/bin/python3 "$source_dir/perf/compare_outputs.py" "$scratch/r1" "$scratch/r2" ||
+    fail "odem analyse on 2 ranks: the crater files differ"
+}
+
+check_guard() {
+  local case_file="$scratch/impact.toml"
+  write_breaking_impact "$case_file"
+  # 50x the time step: the contacts blow up and grains leave the domain (a guard, on all ranks)
+  mpi 2 run "$case_file" --out "$scratch/g" --set simulation.dt=5e-5
+  [ "$code" -eq 3 ] || fail "a guard on 2 ranks: exit code $code, expected 3"
+  expect_count "$out" '^odem: run stopped: ' 1
+  expect_count "$out" '^odem: rank ' 0
+  /usr/bin/python3 - "$scratch/g/failure.json" <<'EOF' || fail "failure.json"
+import json, sys
+f = json.load(open(sys.argv[1]))
+assert f["guard"] in ("overlap", "non_finite", "energy_growth", "outside_domain"), f["guard"]
+assert f["step"] > 0 and f["particles"], f
+assert f["checkpoint"] == "failure_checkpoint.h5", f["checkpoint"]
+EOF
+  [ -s "$scratch/g/failure_checkpoint.h5" ] || fail "no failure_checkpoint.h5"
 }
 
 check_one_rank() {
@@ -86,9 +145,84 @@ assert s["mpi_library"] == sys.argv[2], (s["mpi_library"], sys.argv[2])
 EOF
 }
 
+# Checkpoints across rank counts through odem run: the breaking impact checkpointed at step 4000
+# on R ranks (output.checkpoint_every) and resumed from there on R' ranks ends bitwise as the
+# uninterrupted run on one rank.
+check_resume() {
+  local case_file="$scratch/impact.toml" pair save again
+  write_breaking_impact "$case_file"
+  "$odem" run "$case_file" --out "$scratch/r1" --quiet >/dev/null 2>&1 || fail "odem run on 1 rank"
+  for pair in 2:3 3:1 1:2; do
+    save=${pair%:*} again=${pair#*:}
+    local dir="$scratch/s${save}_r${again}"
+    mpi "$save" run "$case_file" --out "$dir" --quiet --set output.checkpoint_every=0.004
+    [ "$code" -eq 0 ] || fail "odem run on $save ranks with checkpoints: exit code $code"
+    mpi "$again" run "$case_file" --out "$dir" --quiet --set output.checkpoint_every=0.004 --resume
+    [ "$code" -eq 0 ] || fail "resumed on $again ranks: exit code $code"
+    /usr/bin/python3 -c "import json,sys; s=json.load(open(sys.argv[1])); \
+assert s['resumed_from_step'] == 4000 and s['mpi_ranks'] == int(sys.argv[2]), s['resumed_from_step']" \
+      "$dir/summary.json" "$again" || fail "$save -> $again ranks: not resumed at step 4000"
+    /usr/bin/python3 "$source_dir/perf/compare_outputs.py" "$scratch/r1" "$dir" --resumed ||
+      fail "checkpointed on $save ranks, resumed on $again: differs from the run on 1 rank"
+  done
+}
+
+# SIGTERM to the ranks of a run on 2 ranks (what a batch system's cancel sends): each finishes
+# its chunk of steps, the checkpoint is written, exit code 130, one message; resumed on 3 ranks
+# for 300 more steps it ends bitwise as the run on 1 rank to that step.
+check_signal() {
+  local case_file="$scratch/impact.toml" step pid
+  write_breaking_impact "$case_file"
+  "$mpiexec" "$np_flag" 2 "${flags[@]}" "$odem" run "$case_file" --out "$scratch/sig" \
+    --set simulation.steps=100000000 >"$scratch/sig.log" 2>&1 &
+  pid=$!
+  for _ in $(seq 100); do [ -s "$scratch/sig/log.txt" ] && break; sleep 0.1; done
+  sleep 2
+  pkill -TERM -f "^$odem run $case_file" || fail "no rank to signal"
+  wait "$pid"
+  code=$?
+  out=$(cat "$scratch/sig.log")
+  [ "$code" -eq 130 ] || fail "SIGTERM to the ranks: exit code $code, expected 130"
+  expect_count "$out" '^odem: interrupted by signal 15 at step [0-9]+; checkpoint written' 1
+  step=$(sed -n 's/^odem: interrupted by signal 15 at step \([0-9]*\);.*/\1/p' "$scratch/sig.log")
+  [ -n "$step" ] && [ "$step" -gt 0 ] || { fail "no step in the message"; return; }
+  mpi 3 run "$case_file" --out "$scratch/sig" --quiet --resume --set simulation.steps=$((step + 300))
+  [ "$code" -eq 0 ] || fail "resumed on 3 ranks: exit code $code"
+  "$odem" run "$case_file" --out "$scratch/ref" --quiet --set simulation.steps=$((step + 300)) \
+    >/dev/null 2>&1 || fail "the reference run"
+  /usr/bin/python3 "$source_dir/perf/compare_outputs.py" "$scratch/ref" "$scratch/sig" --resumed ||
+    fail "interrupted on 2 ranks at step $step, resumed on 3: differs from the run on 1 rank"
+}
+
+check_mismatch() {
+  local a="$scratch/a.toml" b="$scratch/b.toml"
+  cp "$source_dir/cases/examples/two_spheres.toml" "$a"
+  { cat "$a"; echo "# the same case, but not the same file"; } >"$b"
+  out=$("$mpiexec" "${flags[@]}" "$np_flag" 1 "$odem" run "$a" --out "$scratch/out" : \
+        "$np_flag" 1 "$odem" run "$b" --out "$scratch/out" 2>&1)
+  code=$?
+  [ "$code" -eq 2 ] || fail "two case files on 2 ranks: exit code $code, expected 2"
+  expect_count "$out" '^odem: error: the MPI ranks do not run the same input: rank\(s\) 1 differ' 1
+  expect_count "$out" 'odem: ' 1
+  [ ! -e "$scratch/out" ] || fail "two case files on 2 ranks wrote $scratch/out"
+}
+
+check_off_build() {
+  mpi 2 run "$source_dir/cases/examples/two_spheres.toml" --out "$scratch/out"
+  [ "$code" -eq 2 ] || fail "odem without MPI on 2 ranks: exit code $code, expected 2"
+  expect_count "$out" '^odem: error: odem run was started as one of 2 MPI ranks, but this odem is built without MPI' 1
+  expect_count "$out" 'odem: ' 1  # nothing else from odem, from either process
+  [ ! -e "$scratch/out" ] || fail "odem without MPI on 2 ranks wrote $scratch/out"
+}
+
 case "$mode" in
   info) check_info ;;
-  refused) check_refused ;;
+  run) check_run ;;
+  guard) check_guard ;;
+  mismatch) check_mismatch ;;
+  resume) check_resume ;;
+  signal) check_signal ;;
+  off_build) check_off_build ;;
   one_rank) check_one_rank ;;
   *) echo "mpi_ranks.sh: unknown mode '$mode'"; exit 2 ;;
 esac
