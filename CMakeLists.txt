@@ -38,6 +38,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)   # the command line (host/cli/main.cpp)
+find_package(fmt REQUIRED)            # the run's progress lines (host/run/run_log.cpp)
 
 # MPI (issue 24: one case on several ranks): ON where CMake finds an MPI for C++, and then every
 # module may use it (host/common/mpi_context.h; code calls MPI under `#if ODEM_HAVE_MPI`). OFF is
@@ -213,7 +214,7 @@ target_link_libraries(odem_engine PRIVATE odem_device_options)
 odem_module(io odem_engine nlohmann_json::nlohmann_json)
 odem_module(scene odem_io tomlplusplus::tomlplusplus)
 odem_module(analysis odem_engine nlohmann_json::nlohmann_json)
-odem_module(run odem_scene odem_analysis)
+odem_module(run odem_scene odem_analysis fmt::fmt)
 if(NOT ODEM_OFFLOAD STREQUAL "none")
   set_source_files_properties(host/engine/offload_runtime.cpp PROPERTIES COMPILE_DEFINITIONS
     "ODEM_OFFLOAD_PLUGIN_PREFIX=\"${ODEM_OFFLOAD_PLUGIN_PREFIX}\";ODEM_OFFLOAD_RUNTIME_DIR=\"${ODEM_OFFLOAD_RUNTIME_DIR}\"")
@@ -237,7 +238,7 @@ if(ODEM_OFFLOAD STREQUAL "none")
   set_target_properties(odem_library PROPERTIES OUTPUT_NAME odem EXPORT_NAME odem
                         LINKER_LANGUAGE CXX)
   target_link_libraries(odem_library PUBLIC odem_options Eigen3::Eigen HDF5::HDF5
-                        nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+                        nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus fmt::fmt)
   if(ODEM_MPI)
     target_link_libraries(odem_library PUBLIC MPI::MPI_CXX)
   endif()

@@ -6,7 +6,7 @@ packages=(
   clang-16 libomp-16-dev clang-tools-16          # host-device and nvptx offload builds
   libclang-rt-16-dev                             # clang-16's sanitizer and libFuzzer runtimes (fuzz preset)
   gcc-12-offload-nvptx                           # the GCC nvptx build (nvptx-gcc preset)
-  libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
+  libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin                     # ODEM_MPI (issue 24: one case on several ranks)
   libhdf5-openmpi-dev                            # parallel HDF5, for later (odem uses the serial one)

@@ -12,6 +12,7 @@
 #include <optional>
 #include <cstdio>
 #include <ctime>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -469,13 +470,11 @@ RunResult run_case(const SimulationConfig& config, const RunOptions& given) {
   if (mpi().is_root())
     finish_outputs(config, start.before, dir + "/" + final_snapshot, summary, options.quiet);
   mpi().barrier();
-  char done[512];
-  std::snprintf(done, sizeof done,
-                "odem: %ld steps of %zu particles in %.3f s (%.3e particle-steps/s); output in %s",
-                sim.step() - loop.clock().first_step(), config.particles.size(),
-                loop.clock().wall_seconds(), summary["particle_steps_per_second"].get<double>(),
-                dir.c_str());
-  loop.log().line(done);
+  loop.log().line(fmt::format("odem: {} steps of {} particles in {:.3f} s ({:.3e} particle-steps/s); "
+                              "output in {}",
+                              sim.step() - loop.clock().first_step(), config.particles.size(),
+                              loop.clock().wall_seconds(),
+                              summary["particle_steps_per_second"].get<double>(), dir));
   return {dir + "/" + final_snapshot, summary};
 }
 

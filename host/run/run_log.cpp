@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fmt/format.h>
 
 #include "host/common/errors.h"
 
@@ -23,13 +24,13 @@ RunLog::RunLog(const std::string& dir, bool quiet, double terminal_every, double
 
 void RunLog::header(const std::string& text) {
   if (!file_) return;
-  std::fputs(text.c_str(), file_.get());
+  fmt::print(file_.get(), "{}", text);
   std::fflush(file_.get());
 }
 
 void RunLog::line(const std::string& text) {
   header(text + "\n");
-  if (!quiet_) std::fprintf(stderr, "%s\n", text.c_str());
+  if (!quiet_) fmt::print(stderr, "{}\n", text);
 }
 
 bool RunLog::due(long step) const {
@@ -44,13 +45,10 @@ std::string RunLog::plain_line(const ProgressState& s, double now) const {
   const double rate = elapsed > 0 ? made * static_cast<double>(particles_) / elapsed : 0.0;
   const double eta = made > 0 ? elapsed * (total_ - s.step) / made : 0.0;
   const double done = total_ > 0 ? 100.0 * s.step / total_ : 100.0;
-  char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "step %ld/%ld  t = %.4e s  %5.1f %%  %.3e particle-steps/s  ETA %.0f s  "
-                "KE %.4e J  contacts %ld  broken bonds %ld",
-                s.step, total_, s.time, done, rate, eta, s.kinetic_energy, s.contacts,
-                s.broken_bonds);
-  return buf;
+  return fmt::format(
+      "step {}/{}  t = {:.4e} s  {:5.1f} %  {:.3e} particle-steps/s  ETA {:.0f} s  KE {:.4e} J  "
+      "contacts {}  broken bonds {}",
+      s.step, total_, s.time, done, rate, eta, s.kinetic_energy, s.contacts, s.broken_bonds);
 }
 
 void RunLog::progress(const ProgressState& s) {
@@ -60,12 +58,11 @@ void RunLog::progress(const ProgressState& s) {
   if (last || now - last_log_ >= log_every_) {
     last_log_ = now;
     header(text + "\n");
-    if (!quiet_ && !terminal_) std::fprintf(stderr, "%s\n", text.c_str());
+    if (!quiet_ && !terminal_) fmt::print(stderr, "{}\n", text);
   }
   if (!quiet_ && terminal_ && (last || now - last_terminal_ >= terminal_every_)) {
     last_terminal_ = now;
-    std::fprintf(stderr, "\r%s   ", text.c_str());
-    if (last) std::fprintf(stderr, "\n");
+    fmt::print(stderr, "\r{}   {}", text, last ? "\n" : "");
   }
 }
 
