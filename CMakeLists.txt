@@ -34,7 +34,6 @@ option(ODEM_FUZZ "Build the libFuzzer targets (tests/fuzz; clang, with ODEM_SANI
 
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)   # the command line (host/cli/main.cpp)
@@ -63,6 +62,18 @@ if(ODEM_MPI)
   message(STATUS "odem: MPI ${MPI_CXX_VERSION} (${MPIEXEC_EXECUTABLE})")
 else()
   message(STATUS "odem: ODEM_MPI=OFF, the single-process build")
+endif()
+# HDF5: with MPI the parallel library where there is one (Debian's libhdf5-openmpi-dev), so that
+# every rank of a run writes its particles into one snapshot file (host/io/snapshot.h,
+# ODEM_HAVE_PARALLEL_HDF5); otherwise, and without MPI, the serial one (a run on several ranks
+# then gathers each snapshot to rank 0).
+if(ODEM_MPI)
+  set(HDF5_PREFER_PARALLEL TRUE)
+endif()
+find_package(HDF5 REQUIRED COMPONENTS C)
+if(ODEM_MPI AND NOT HDF5_IS_PARALLEL)
+  message(STATUS "odem: HDF5 is not built for MPI: snapshots on several ranks are gathered to "
+          "rank 0 (install libhdf5-openmpi-dev for one file written by every rank)")
 endif()
 
 # The CPU and emulated-device builds keep IEEE evaluation order (no FMA contraction), so their
@@ -159,6 +170,9 @@ target_include_directories(odem_options INTERFACE $<BUILD_INTERFACE:${CMAKE_CURR
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/odem>)
 target_compile_definitions(odem_options INTERFACE ODEM_OFFLOAD_NAME="${ODEM_OFFLOAD}"
                            ODEM_VERSION="${PROJECT_VERSION}")
+if(ODEM_MPI AND HDF5_IS_PARALLEL)
+  target_compile_definitions(odem_options INTERFACE ODEM_HAVE_PARALLEL_HDF5=1)
+endif()
 if(ODEM_MPI)
   target_compile_definitions(odem_options INTERFACE ODEM_HAVE_MPI=1)
 endif()

@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin                     # ODEM_MPI (issue 24: one case on several ranks)
-  libhdf5-openmpi-dev                            # parallel HDF5, for later (odem uses the serial one)
+  libhdf5-openmpi-dev                            # parallel HDF5: snapshots written by every rank
   python3-h5py python3-matplotlib python3-numpy  # figures; use /usr/bin/python3
   paraview python3-paraview xvfb xauth libgl1-mesa-dri  # the ParaView test (pvbatch under xvfb-run)
 )

@@ -99,22 +99,11 @@ struct Type<double> {
 
 // ---- writing -----------------------------------------------------------------------------
 
-// Builds the snapshot file in memory (HDF5's core driver) and hands back its bytes, which the
-// caller writes with write_file_atomically. HDF5 thus never touches the disk: a write error (disk
-// full) surfaces as a plain errno from our own write, and never leaves HDF5 with a file it can
-// neither flush nor close. The cost is memory: about twice the file size while writing.
-class FileImageWriter {
+// What a snapshot and a checkpoint are made of while they are written: attributes, groups and
+// the file's messages. FileImageWriter (below) builds the file in memory; SharedFileWriter
+// (hdf5_shared_file.h) writes one file with every MPI rank.
+class FileWriter {
  public:
-  // `kind` names the file in messages: "snapshot", "checkpoint".
-  FileImageWriter(const std::string& path, std::size_t expected_bytes, const char* kind)
-      : path_(path), kind_(kind) {
-    Handle access(check(H5Pcreate(H5P_FILE_ACCESS), "create file access list"), H5Pclose);
-    check(H5Pset_fapl_core(access.get(), expected_bytes, false), "select the in-memory driver");
-    file_ = Handle(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()),
-                         "create file"),
-                   H5Fclose);
-  }
-
   template <class T>
   void attribute(const char* name, T value) {
     write_attribute(name, Type<T>::file(), Type<T>::memory(), &value);
@@ -127,13 +116,69 @@ class FileImageWriter {
     write_attribute(name, type.get(), type.get(), value.c_str());
   }
 
-  // A group for the datasets that follow; end_group closes it (before finish()).
+  // A group for the datasets that follow; end_group closes it (before the file is closed).
   void begin_group(const char* name) {
     group_ = Handle(check(H5Gcreate2(file_.get(), name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                           std::string("create group ") + name),
                     H5Gclose);
   }
   void end_group() { check(group_.close(), "close group"); }
+
+ protected:
+  // `kind` names the file in messages: "snapshot", "checkpoint".
+  FileWriter(const std::string& path, const char* kind) : path_(path), kind_(kind) {}
+
+  template <class Id>
+  Id check(Id rc, const std::string& what) const {
+    if (rc < 0) {
+      throw OutputError("cannot write " + kind_ + " " + path_ + ": " + what + " failed" + hdf5_detail());
+    }
+    return rc;
+  }
+
+  // A dataset of `dims` in the current group, created (collectively, in a shared file).
+  Handle create_dataset(const char* name, hid_t file_type, int rank, const hsize_t* dims) {
+    const std::string what = std::string("dataset ") + name;
+    Handle space(check(H5Screate_simple(rank, dims, nullptr), "create dataspace for " + what),
+                 H5Sclose);
+    return Handle(check(H5Dcreate2(group_.get(), name, file_type, space.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT, H5P_DEFAULT),
+                        "create " + what),
+                  H5Dclose);
+  }
+
+  std::string path_;
+  std::string kind_;
+  Handle file_{-1, H5Fclose};
+  Handle group_{-1, H5Gclose};
+
+ private:
+  void write_attribute(const char* name, hid_t file_type, hid_t memory_type, const void* value) {
+    const std::string what = std::string("attribute ") + name;
+    Handle space(check(H5Screate(H5S_SCALAR), "create dataspace for " + what), H5Sclose);
+    Handle attribute(check(H5Acreate2(file_.get(), name, file_type, space.get(), H5P_DEFAULT,
+                                      H5P_DEFAULT),
+                           "create " + what),
+                     H5Aclose);
+    check(H5Awrite(attribute.get(), memory_type, value), "write " + what);
+    check(attribute.close(), "close " + what);
+  }
+};
+
+// Builds the file in memory (HDF5's core driver) and hands back its bytes, which the caller
+// writes with write_file_atomically. HDF5 thus never touches the disk: a write error (disk full)
+// surfaces as a plain errno from our own write, and never leaves HDF5 with a file it can neither
+// flush nor close. The cost is memory: about twice the file size while writing.
+class FileImageWriter : public FileWriter {
+ public:
+  FileImageWriter(const std::string& path, std::size_t expected_bytes, const char* kind)
+      : FileWriter(path, kind) {
+    Handle access(check(H5Pcreate(H5P_FILE_ACCESS), "create file access list"), H5Pclose);
+    check(H5Pset_fapl_core(access.get(), expected_bytes, false), "select the in-memory driver");
+    file_ = Handle(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()),
+                         "create file"),
+                   H5Fclose);
+  }
 
   template <class T>
   void column(const char* name, const std::vector<T>& values) {
@@ -159,45 +204,16 @@ class FileImageWriter {
   }
 
  private:
-  template <class Id>
-  Id check(Id rc, const std::string& what) const {
-    if (rc < 0) {
-      throw OutputError("cannot write " + kind_ + " " + path_ + ": " + what + " failed" + hdf5_detail());
-    }
-    return rc;
-  }
-
-  void write_attribute(const char* name, hid_t file_type, hid_t memory_type, const void* value) {
-    const std::string what = std::string("attribute ") + name;
-    Handle space(check(H5Screate(H5S_SCALAR), "create dataspace for " + what), H5Sclose);
-    Handle attribute(check(H5Acreate2(file_.get(), name, file_type, space.get(), H5P_DEFAULT,
-                                      H5P_DEFAULT),
-                           "create " + what),
-                     H5Aclose);
-    check(H5Awrite(attribute.get(), memory_type, value), "write " + what);
-    check(attribute.close(), "close " + what);
-  }
-
   void write_dataset(const char* name, hid_t file_type, hid_t memory_type, int rank,
                      const hsize_t* dims, const void* data) {
     const std::string what = std::string("dataset ") + name;
-    Handle space(check(H5Screate_simple(rank, dims, nullptr), "create dataspace for " + what),
-                 H5Sclose);
-    Handle dataset(check(H5Dcreate2(group_.get(), name, file_type, space.get(), H5P_DEFAULT,
-                                    H5P_DEFAULT, H5P_DEFAULT),
-                         "create " + what),
-                   H5Dclose);
+    Handle dataset = create_dataset(name, file_type, rank, dims);
     if (dims[0] > 0) {
       check(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
             "write " + what);
     }
     check(dataset.close(), "close " + what);
   }
-
-  std::string path_;
-  std::string kind_;
-  Handle file_{-1, H5Fclose};
-  Handle group_{-1, H5Gclose};
 };
 
 // ---- reading -----------------------------------------------------------------------------

@@ -56,6 +56,7 @@ class Engine {
 
   // The host download (host_download.h).
   ParticleState download() { return download_particles(run_); }
+  ParticleState download_own() { return download_own_particles(run_); }
   ParticleState download(const std::vector<int64_t>& ids) {
     return download_tracked(run_, ids, run_.guards.removed);
   }

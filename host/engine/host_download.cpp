@@ -15,9 +15,8 @@ namespace odem {
 
 namespace {
 
-// Every rank's particles from RankExchange::gather_owned, in global-id order.
-ParticleState gathered_particles(DeviceState& s) {
-  const HostParticles h = s.ranks.gather_owned(s.particles);
+// Host particles (RankExchange::gather_owned or owned) in global-id order.
+ParticleState in_id_order(const HostParticles& h) {
   const int n = h.size();
   std::vector<int> storage(n);
   std::iota(storage.begin(), storage.end(), 0);
@@ -62,8 +61,12 @@ ParticleState picked(const ParticleState& all, const std::vector<int64_t>& ids) 
 
 }  // namespace
 
+ParticleState download_own_particles(DeviceState& s) {
+  return s.ranks.active() ? in_id_order(s.ranks.owned(s.particles)) : download_particles(s);
+}
+
 ParticleState download_particles(DeviceState& s) {
-  if (s.ranks.active()) return gathered_particles(s);
+  if (s.ranks.active()) return in_id_order(s.ranks.gather_owned(s.particles));
   ParticleArrays& p = s.particles;
   const int n = p.size();
   std::vector<int64_t> gid(n);
@@ -112,7 +115,7 @@ ParticleState download_tracked(DeviceState& s, const std::vector<int64_t>& ids,
     const auto gone = [id](const RemovedParticle& r) { return r.id == id; };
     if (std::none_of(removed.begin(), removed.end(), gone)) live.push_back(id);
   }
-  if (s.ranks.active()) return picked(gathered_particles(s), live);
+  if (s.ranks.active()) return picked(download_particles(s), live);
   const int count = static_cast<int>(live.size());
   ParticleState out;
   out.resize(count);

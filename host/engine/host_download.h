@@ -12,6 +12,8 @@ namespace odem {
 
 // All particles, in global-id order.
 ParticleState download_particles(DeviceState& s);
+// This MPI rank's own particles (ghosts aside), in global-id order; one rank: every particle.
+ParticleState download_own_particles(DeviceState& s);
 
 // Only the named particles (global ids), in the order given, without the removed ones: a small
 // device gather (kernels/loops/tracked_particles.h). InputError for an id that never existed.

@@ -210,11 +210,18 @@ void RankExchange::exchange_ghosts(ParticleArrays& particles) {
 #endif
 }
 
-HostParticles RankExchange::gather_owned(ParticleArrays& p) const {
+HostParticles RankExchange::owned(ParticleArrays& p) const {
   const HostParticles h = HostParticles::download(p);
-  std::vector<double> mine;
+  HostParticles out;
   for (int i = 0; i < h.size(); ++i)
-    if (!(h.flags[i] & kFlagGhost)) h.pack(i, mine);
+    if (!(h.flags[i] & kFlagGhost)) out.append(h, i, h.flags[i]);
+  return out;
+}
+
+HostParticles RankExchange::gather_owned(ParticleArrays& p) const {
+  const HostParticles h = owned(p);
+  std::vector<double> mine;
+  for (int i = 0; i < h.size(); ++i) h.pack(i, mine);
   std::vector<double> all = mine;
 #if ODEM_HAVE_MPI
   if (active()) {

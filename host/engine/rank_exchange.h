@@ -74,6 +74,8 @@ class RankExchange {
 
   // Every rank's own particles (no ghosts), on every rank (output, analysis).
   struct HostParticles gather_owned(ParticleArrays& p) const;
+  // This rank's own particles (no ghosts): a snapshot written by every rank.
+  struct HostParticles owned(ParticleArrays& p) const;
 
   // Reductions over the ranks.
   double max(double v) const;

@@ -13,6 +13,7 @@ long Simulation::step() const { return engine_->step(); }
 double Simulation::time() const { return engine_->time(); }
 const SimulationConfig& Simulation::config() const { return engine_->config(); }
 ParticleState Simulation::download() const { return engine_->download(); }
+ParticleState Simulation::download_own() const { return engine_->download_own(); }
 ParticleState Simulation::download(const std::vector<int64_t>& ids) const {
   return engine_->download(ids);
 }

@@ -105,6 +105,8 @@ class Simulation {
   const SimulationConfig& config() const;
 
   ParticleState download() const;
+  // This MPI rank's own particles, in global-id order, not gathered (on one rank: download()).
+  ParticleState download_own() const;
   // Only the named particles (global ids), in the order given, without removed ones: a small
   // device gather.
   ParticleState download(const std::vector<int64_t>& ids) const;

@@ -94,7 +94,18 @@ const SnapshotInfo& SnapshotSeries::write(const ParticleState& state, double tim
                                           const BondState* bonds) {
   const SnapshotInfo info{file_name(step), time, step, state.size()};
   write_snapshot(join(dir_, info.file), state, time, step, bonds);
+  return index(info);
+}
 
+void SnapshotSeries::write_shared(const ParticleState& mine, std::size_t total, double time,
+                                  long step, const BondState& bonds, bool writes_index) {
+  const SnapshotInfo info{file_name(step), time, step, total};
+  write_shared_snapshot(join(dir_, info.file), mine, total, time, step, bonds);
+  if (writes_index) index(info);
+}
+
+const SnapshotInfo& SnapshotSeries::index(const SnapshotInfo& info) {
+  const long step = info.step;
   auto same_step = [step](const SnapshotInfo& s) { return s.step == step; };
   auto existing = std::find_if(snapshots_.begin(), snapshots_.end(), same_step);
   SnapshotInfo& entry = existing != snapshots_.end() ? *existing : snapshots_.emplace_back();

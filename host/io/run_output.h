@@ -79,6 +79,12 @@ class SnapshotSeries {
   const SnapshotInfo& write(const ParticleState& state, double time, long step,
                             const BondState* bonds = nullptr);
 
+  // The same on every MPI rank of a shared run (write_shared_snapshot, snapshot.h: collective),
+  // each rank with its own particles `mine` of `total`; the rank that writes_index (rank 0)
+  // rewrites the index.
+  void write_shared(const ParticleState& mine, std::size_t total, double time, long step,
+                    const BondState& bonds, bool writes_index);
+
   // Takes over the snapshots of an interrupted run up to `max_step` (time = step * dt), each
   // with the particle count it holds.
   void adopt_existing(long max_step, double dt);
@@ -88,6 +94,7 @@ class SnapshotSeries {
   const std::vector<SnapshotInfo>& snapshots() const { return snapshots_; }
 
  private:
+  const SnapshotInfo& index(const SnapshotInfo& info);  // into the list and snapshots.xdmf
   std::string dir_;
   std::vector<SnapshotInfo> snapshots_;
 };

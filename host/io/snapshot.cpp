@@ -9,6 +9,7 @@
 #include "host/common/atomic_file.h"
 #include "host/common/errors.h"
 #include "host/common/hdf5_file.h"
+#include "host/io/snapshot_layout.h"
 
 namespace odem {
 
@@ -36,11 +37,7 @@ std::string snapshot_image(const std::string& path, const ParticleState& state, 
   const std::size_t bytes_per_particle = sizeof(int64_t) + 5 * sizeof(Vec3) + sizeof(double) +
                                          2 * sizeof(int32_t);
   FileImageWriter out(path, state.size() * bytes_per_particle + (64 << 10), "snapshot");
-  out.string_attribute("format", kFormat);
-  out.attribute<int32_t>("version", kVersion);
-  out.string_attribute("odem_version", ODEM_VERSION);  // the odem that wrote it
-  out.attribute<double>("time", time);
-  out.attribute<int64_t>("step", step);
+  write_snapshot_attributes(out, time, step);
   out.begin_group("particles");
   out.column("id", state.id);
   out.vectors("position", state.position);
@@ -62,6 +59,18 @@ std::string snapshot_image(const std::string& path, const ParticleState& state, 
   return out.finish();
 }
 
+
+}  // namespace
+
+void write_snapshot_attributes(hdf5::FileWriter& out, double time, long step) {
+  out.string_attribute("format", kFormat);
+  out.attribute<int32_t>("version", kVersion);
+  out.string_attribute("odem_version", ODEM_VERSION);  // the odem that wrote it
+  out.attribute<double>("time", time);
+  out.attribute<int64_t>("step", step);
+}
+
+namespace {
 
 std::string xml_escaped(const std::string& text) {
   std::string out;

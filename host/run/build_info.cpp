@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "host/common/mpi_context.h"
+#include "host/io/snapshot.h"
 #include "host/common/wait_policy.h"
 #include "host/engine/device_info.h"
 
@@ -51,26 +52,6 @@ std::string host_name() {
   return name;
 }
 
-#if ODEM_HAVE_MPI
-// Every rank's `mine`, on rank 0 in rank order (empty on the other ranks).
-std::vector<std::string> gather_to_root(const std::string& mine) {
-  const MpiContext& m = mpi();
-  const int length = static_cast<int>(mine.size());
-  std::vector<int> lengths(m.is_root() ? m.size() : 0), offsets(lengths.size());
-  MPI_Gather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, m.world());
-  int total = 0;
-  for (std::size_t k = 0; k < lengths.size(); ++k) {
-    offsets[k] = total;
-    total += lengths[k];
-  }
-  std::string all(static_cast<std::size_t>(total), '\0');
-  MPI_Gatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR,
-              0, m.world());
-  std::vector<std::string> each;
-  for (std::size_t k = 0; k < lengths.size(); ++k) each.push_back(all.substr(offsets[k], lengths[k]));
-  return each;
-}
-#endif
 
 }  // namespace
 
@@ -86,6 +67,12 @@ std::string build_info() {
   s << "OpenMP: " << _OPENMP << ", host threads: " << omp_get_max_threads() << "\n";
   s << wait_policy_line();
   s << "mpi: " << MpiContext::library_version() << "\n";
+#if ODEM_HAVE_MPI
+  s << "snapshots on several ranks: "
+    << (shared_snapshots_available() ? "one file written by every rank (parallel HDF5)"
+                                     : "gathered to rank 0 (HDF5 without MPI)")
+    << "\n";
+#endif
   s << offload_report();
   return s.str();
 }
@@ -101,8 +88,7 @@ std::string rank_layout() {
        << (threads == 1 ? "" : "s") << " (" << openmp_wait_policy().policy << " waiting), kernels on "
        << rank_device(m.node_rank()) << "\n";
   std::ostringstream s;
-#if ODEM_HAVE_MPI
-  const std::vector<std::string> each = gather_to_root(host + "\n" + line.str());
+  const std::vector<std::string> each = m.gather(host + "\n" + line.str());
   if (!m.is_root()) return "";
   std::set<std::string> hosts;
   std::string lines;
@@ -112,7 +98,6 @@ std::string rank_layout() {
   }
   s << "mpi ranks: " << m.size() << " on " << hosts.size() << " node"
     << (hosts.size() == 1 ? "" : "s") << "\n" << lines;
-#endif
   return s.str();
 }
 

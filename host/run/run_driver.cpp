@@ -285,13 +285,15 @@ class SteppingLoop {
         track_period_(config.output.track_every),
         checkpoint_period_(period_in_steps(config.output.checkpoint_every, config.dt)),
         checkpoint_wall_(config.output.checkpoint_wall_interval),
-        writes_(mpi().is_root()), bonds_total_(static_cast<double>(sim.bond_count())),
+        writes_(mpi().is_root()),
+        shared_snapshots_(mpi().size() > 1 && shared_snapshots_available()),
+        bonds_total_(static_cast<double>(sim.bond_count())),
         log_(writes_ ? dir_ : "", options.quiet, config.output.progress_every,
              config.output.log_every, sim.step(), total_, config.particles.size()),
         clock_(sim) {
     log_.header(log_header(config, options, start, sim.step()));
+    if (writes_ || shared_snapshots_) snapshots_.emplace(snapshot_series(dir_, start, config.dt));
     if (writes_) {
-      snapshots_.emplace(snapshot_series(dir_, start, config.dt));
       series_.emplace(dir_, start.resume_step);
       if (!config.output.track.empty())
         timeseries_ = std::make_unique<TimeseriesWriter>(dir_, start.resume_step);
@@ -338,11 +340,17 @@ class SteppingLoop {
     if (start.resuming) series.adopt_existing(start.resume_step, dt);
     return series;
   }
-  // The snapshot of this step (its file name, on every rank).
+  // The snapshot of this step (its file name, on every rank): written by every rank together
+  // where the build can (parallel HDF5), else gathered and written by rank 0.
   std::string write_snapshot_now() {
     const BondState bonds = sim_.download_bonds();
-    const ParticleState state = sim_.download();
-    if (snapshots_) snapshots_->write(state, sim_.time(), sim_.step(), &bonds);
+    if (shared_snapshots_ && sim_.removed().empty()) {
+      snapshots_->write_shared(sim_.download_own(), config_.particles.size(), sim_.time(),
+                               sim_.step(), bonds, writes_);
+    } else {
+      const ParticleState state = sim_.download();
+      if (writes_) snapshots_->write(state, sim_.time(), sim_.step(), &bonds);
+    }
     return SnapshotSeries::file_name(sim_.step());
   }
   // The early stop of [simulation] stop_kinetic_energy: the system has come to rest.
@@ -427,6 +435,7 @@ class SteppingLoop {
   const long total_, snapshot_period_, track_period_, checkpoint_period_;
   const double checkpoint_wall_;
   const bool writes_;  // this rank writes the files (rank 0)
+  const bool shared_snapshots_;  // every rank writes its particles into each snapshot
   std::optional<SnapshotSeries> snapshots_;
   std::optional<SeriesWriter> series_;
   std::unique_ptr<TimeseriesWriter> timeseries_;

@@ -12,6 +12,7 @@
 #include "host/common/wait_policy.h"
 #include "host/engine/device_info.h"
 #include "host/engine/timestep_check.h"
+#include "host/io/snapshot.h"
 #include "host/scene/agglomerate.h"
 
 namespace odem {
@@ -167,6 +168,9 @@ nlohmann::json run_summary(const Simulation& sim, const SimulationConfig& config
       {"openmp_wait_policy", {{"policy", wait.policy}, {"source", wait.source}}},
       {"mpi_library", MpiContext::library_version()},
       {"mpi_ranks", mpi().size()},
+      {"mpi_snapshots", mpi().size() == 1             ? "one rank"
+                        : shared_snapshots_available() ? "written by every rank"
+                                                       : "gathered to rank 0"},
       {"steps", sim.step()},
       {"dt", config.dt},
       {"simulated_time", sim.time()},

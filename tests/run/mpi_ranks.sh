@@ -6,7 +6,8 @@
 #             waiting before MPI_Init (host/common/wait_policy.h); 1 rank: no layout.
 #   run       `odem run` of a breaking bonded impact with the crater analysis (the scene of
 #             tests/mpi/mpi_bitwise.cpp) on 1 rank without mpirun and on 2 and 3 ranks: the
-#             snapshots, series, summary physics and crater files bitwise equal
+#             snapshots (written by every rank together where the build has parallel HDF5),
+#             series, summary physics and crater files bitwise equal
 #             (perf/compare_outputs.py), each rank owning particles, files and messages from
 #             rank 0 only; then `odem analyse` on 2 ranks writes the same crater files again.
 #   guard     a guard that trips on 2 ranks: exit code 3, one message, failure.json and the
@@ -80,8 +81,11 @@ write_breaking_impact() {
 }
 
 check_run() {
-  local case_file="$scratch/impact.toml" r
+  local case_file="$scratch/impact.toml" r snapshots="gathered to rank 0"
   write_breaking_impact "$case_file"
+  # the build's parallel HDF5: every rank writes its particles into each snapshot
+  "$odem" info | grep -q '^snapshots on several ranks: one file written by every rank' &&
+    snapshots="written by every rank"
   out=$("$odem" run "$case_file" --out "$scratch/r1" --quiet 2>&1)
   code=$?
   [ "$code" -eq 0 ] || fail "odem run on 1 rank: exit code $code"
@@ -94,10 +98,11 @@ check_run() {
     expect_count "$(cat "$scratch/r$r/log.txt")" '^=== ' 1
     /usr/bin/python3 "$source_dir/perf/compare_outputs.py" "$scratch/r1" "$scratch/r$r" ||
       fail "odem run on $r ranks differs from the run on 1"
-    /usr/bin/python3 - "$scratch/r$r/summary.json" "$r" <<'EOF' || fail "summary.json on $r ranks"
+    /usr/bin/python3 - "$scratch/r$r/summary.json" "$r" "$snapshots" <<'EOF' || fail "summary.json on $r ranks"
 import json, sys
 s, ranks = json.load(open(sys.argv[1])), int(sys.argv[2])
 assert s["mpi_ranks"] == ranks, s["mpi_ranks"]
+assert s["mpi_snapshots"] == sys.argv[3], s["mpi_snapshots"]
 parts = s["mpi_rank_parts"]
 assert [p["rank"] for p in parts] == list(range(ranks)), parts
 owned = [p["particles_owned"] for p in parts]
