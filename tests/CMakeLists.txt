@@ -68,7 +68,7 @@ set_tests_properties(Layout.SourceTreeFollowsTheDependencyRuleAndTheLengthLimits
 # odem under mpirun (ODEM_MPI builds; label `mpi`; tests/run/mpi_ranks.sh): `odem info` on 3 ranks
 # (the layout from rank 0 only), `odem run` of a breaking impact on 1, 2 and 3 ranks bitwise
 # equal, a guard on 2 ranks, two ranks on different inputs refused, checkpoints resumed on other
-# rank counts, SIGTERM on 2 ranks, a run on 1 rank. Open MPI needs --oversubscribe for more ranks than cores,
+# rank counts, SIGTERM on 2 ranks, an error of rank 0 alone ending the job, a run on 1 rank. Open MPI needs --oversubscribe for more ranks than cores,
 # and, as root, the two OMPI_ALLOW_RUN_AS_ROOT variables (harmless otherwise).
 # The build without MPI is tested under mpirun too, where there is one (Open MPI's, the
 # `off_build` mode: it refuses).
@@ -101,6 +101,7 @@ if(ODEM_MPI)
   odem_mpi_test(run_bitwise run)
   odem_mpi_test(guard_on_ranks guard)
   odem_mpi_test(mismatched_inputs mismatch)
+  odem_mpi_test(output_error_on_rank_0 output_error)
   odem_mpi_test(resume_across_ranks resume)
   odem_mpi_test(signal_on_ranks signal)
   odem_mpi_test(one_rank_run one_rank)

@@ -16,6 +16,9 @@
 #             bitwise as the uninterrupted run on one rank.
 #   signal    SIGTERM to the ranks of a run on 2 ranks: checkpoint, exit code 130, one message;
 #             resumed on 3 ranks, bitwise the run on one.
+#   output_error  an error of rank 0 alone on 2 ranks (a file where the crater folder goes, met
+#             when rank 0 writes the crater files while rank 1 waits): the job ends, no rank
+#             left waiting, exit code 4, one message naming rank 0 (host/common/mpi_context.h).
 #   mismatch  2 ranks launched on two different case files (MPMD, `A : B`): exit code 2, one
 #             message naming rank 1, nothing written (host/run/rank_guard.h).
 #   off_build an odem built without MPI (ODEM_MPI=OFF) under mpirun -np 2: exit code 2, one
@@ -199,6 +202,16 @@ check_signal() {
     fail "interrupted on 2 ranks at step $step, resumed on 3: differs from the run on 1 rank"
 }
 
+check_output_error() {
+  local case_file="$scratch/impact.toml"
+  write_breaking_impact "$case_file"
+  mkdir -p "$scratch/oe" && touch "$scratch/oe/crater"
+  mpi 2 run "$case_file" --out "$scratch/oe" --quiet
+  [ "$code" -eq 4 ] || fail "an output error of rank 0 on 2 ranks: exit code $code, expected 4"
+  expect_count "$out" '^odem: rank 0 of 2: output error: cannot create directory .*crater' 1
+  expect_count "$out" '^odem: ' 1
+}
+
 check_mismatch() {
   local a="$scratch/a.toml" b="$scratch/b.toml"
   cp "$source_dir/cases/examples/two_spheres.toml" "$a"
@@ -225,6 +238,7 @@ case "$mode" in
   run) check_run ;;
   guard) check_guard ;;
   mismatch) check_mismatch ;;
+  output_error) check_output_error ;;
   resume) check_resume ;;
   signal) check_signal ;;
   off_build) check_off_build ;;
