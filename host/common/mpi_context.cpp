@@ -103,6 +103,14 @@ std::vector<std::string> MpiContext::gather(const std::string& text) const {
   return texts;
 }
 
+void MpiContext::broadcast(std::string& text) const {
+  if (!running() || size_ == 1) return;
+  long size = static_cast<long>(text.size());
+  MPI_Bcast(&size, 1, MPI_LONG, 0, MPI_COMM_WORLD);
+  text.resize(static_cast<std::size_t>(size));
+  MPI_Bcast(text.data(), static_cast<int>(size), MPI_CHAR, 0, MPI_COMM_WORLD);
+}
+
 #else  // the OFF build: one rank
 
 void MpiContext::init(int*, char***) { initialized_ = true; }
@@ -121,6 +129,7 @@ std::string MpiContext::library_version() { return "none (built with ODEM_MPI=OF
 void MpiContext::barrier() const {}
 void MpiContext::max(long*, int) const {}
 std::vector<std::string> MpiContext::gather(const std::string& text) const { return {text}; }
+void MpiContext::broadcast(std::string&) const {}
 
 #endif
 

@@ -72,9 +72,11 @@ class MpiContext {
   // same order). barrier: waits for every rank (e.g. for rank 0's files). max: element by element,
   // in place (a decision any rank may take: a signal caught; or rank 0's alone, the others
   // passing 0). gather: each rank's text, on rank 0 in rank order (empty elsewhere).
+// broadcast: rank 0's text, in place on every rank.
   void barrier() const;
   void max(long* values, int n) const;
   std::vector<std::string> gather(const std::string& text) const;
+  void broadcast(std::string& text) const;  // rank 0's text on every rank
 
 #if ODEM_HAVE_MPI
   MPI_Comm world() const { return MPI_COMM_WORLD; }

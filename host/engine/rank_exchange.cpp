@@ -306,15 +306,7 @@ std::vector<double> RankExchange::gather_to_first(const std::vector<double>& val
 }
 
 void RankExchange::broadcast_from_first(std::string& text) const {
-#if ODEM_HAVE_MPI
-  if (!active()) return;
-  long size = static_cast<long>(text.size());
-  MPI_Bcast(&size, 1, MPI_LONG, 0, comm_);
-  text.resize(size);
-  MPI_Bcast(text.data(), static_cast<int>(size), MPI_CHAR, 0, comm_);
-#else
-  (void)text;
-#endif
+  if (active()) mpi().broadcast(text);  // comm_ is the world's (the constructor)
 }
 
 int64_t RankExchange::min(int64_t v) const {

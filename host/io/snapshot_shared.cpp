@@ -4,6 +4,7 @@
 
 #include "host/common/atomic_file.h"
 #include "host/common/errors.h"
+#include "host/common/mpi_context.h"
 #include "host/io/snapshot_layout.h"
 
 #if ODEM_HAVE_PARALLEL_HDF5
@@ -24,13 +25,8 @@ const double* doubles(const std::vector<Vec3>& v) { return reinterpret_cast<cons
 
 // Rank 0's temporary name for `path` (atomic_file.h), on every rank.
 std::string shared_temporary_path(const std::string& path) {
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  std::string tmp = rank == 0 ? temporary_path_for(path) : std::string();
-  int length = static_cast<int>(tmp.size());
-  MPI_Bcast(&length, 1, MPI_INT, 0, MPI_COMM_WORLD);
-  tmp.resize(static_cast<std::size_t>(length));
-  MPI_Bcast(tmp.data(), length, MPI_CHAR, 0, MPI_COMM_WORLD);
+  std::string tmp = mpi().is_root() ? temporary_path_for(path) : std::string();
+  mpi().broadcast(tmp);
   return tmp;
 }
 
